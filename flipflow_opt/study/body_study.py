@@ -1,0 +1,351 @@
+"""Study kind ``body``: the screen body against the paper's Table 3 and Figs 6–9 (Tang 2020, sect. III,
+IV.A). Orchestration only: the physics lives in :mod:`flipflow_opt.body`.
+
+Steps: resonances three ways (undamped modes, steady-response peaks, sweep-spectrum peaks); the
+eccentric moment calibrated from one stated Table 3 acceleration (the response is linear in ``m0e``,
+so the calibration is an exact rescaling of a unit-moment sweep) and the other three predicted; the
+steady phase difference over the working band; the Figs 8–9 families; start-up and shut-down time
+histories and spectra; a fractional-shear-spring variant; the y-direction remark.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pandas as pd
+from pydantic import Field
+
+from flipflow_opt.body import (
+    CoastDown,
+    Exciter,
+    FractionalShearParams,
+    LinearRamp,
+    MotorRise,
+    ScreenBody,
+    analyse_sweep,
+    simulate_sweep,
+    steady_peaks_hz,
+    steady_response,
+    sweep_spectrum,
+)
+from flipflow_opt.reference import STEADY_PHASE_DEG, TABLE3
+from flipflow_opt.study import plots
+from flipflow_opt.study.config import ConfigModel, StudyConfig, _with_prefix, register_study_kind
+from flipflow_opt.study.output import Progress, staged_output_dir, write_json
+from flipflow_opt.study.provenance import provenance
+
+
+class SweepSection(ConfigModel):
+    """``[sweep]``: the start-up sweep (assumed: the paper gives 0–25 Hz over 6 s, no shape)."""
+
+    profile: Literal["linear_ramp", "motor_rise"] = "linear_ramp"
+    f_start_hz: float = 0.0
+    f_end_hz: float = 25.0
+    ramp_s: float = 6.0
+    time_constant_s: float = 1.5
+    duration_s: float | None = None
+    sample_hz: float = 1000.0
+    rel_band: float = Field(default=0.25, gt=0.0, le=1.0)
+
+    def build_profile(self):
+        """The speed profile."""
+        if self.profile == "linear_ramp":
+            return LinearRamp(self.f_start_hz, self.f_end_hz, self.ramp_s)
+        return MotorRise(self.f_end_hz, self.time_constant_s)
+
+
+class ShutdownSection(ConfigModel):
+    """``[shutdown]``: coast-down from the steady state at ``f_start_hz``."""
+
+    f_start_hz: float = 25.0
+    time_constant_s: float = 2.0
+    duration_s: float = 8.0
+
+    def build_profile(self):
+        """The coast-down profile."""
+        return CoastDown(self.f_start_hz, self.time_constant_s)
+
+
+class CalibrationSection(ConfigModel):
+    """``[calibration]``: the one Table 3 acceleration the eccentric moment is fitted to."""
+
+    target: Literal["fixed_first", "fixed_second", "floating_first", "floating_second"] = "fixed_first"
+    source: Literal["experiment", "simulation"] = "experiment"
+
+
+class SteadySection(ConfigModel):
+    """``[steady]``: frequency grids and damping families of the steady-response curves."""
+
+    f_min_hz: float = Field(default=1.0, gt=0.0)
+    f_max_hz: float = Field(default=25.0, gt=0.0)
+    n_points: int = Field(default=2401, ge=50, le=200_000)
+    phase_band_hz: list[float] = Field(default=[12.0, 14.0], min_length=2, max_length=2)
+    working_xi: float = 0.1
+    working_z: float = 10.0
+    xi_values: list[float] = Field(default=[0.03, 0.05, 0.1, 0.15, 0.2], min_length=1)
+    z_for_xi: float = 10.0
+    z_values: list[float] = Field(default=[10.0, 12.0, 15.0, 20.0, 25.0], min_length=1)
+    xi_for_z: float = 0.03
+
+
+class FractionalSection(ConfigModel):
+    """``[fractional]``: the assumed fractional x shear spring of the comparison (C is matched so
+    that its equivalent damping at ``reference_hz`` equals the body's Kelvin–Voigt ``r2x``)."""
+
+    enabled: bool = True
+    beta: float = 0.5
+    band_hz: list[float] = Field(default=[0.01, 1000.0], min_length=2, max_length=2)
+    order: int = 5
+    reference_hz: float = 13.0
+
+
+class BodyStudyConfig(StudyConfig):
+    """Schema of ``study.kind = "body"``."""
+
+    sweep: SweepSection = SweepSection()
+    shutdown: ShutdownSection = ShutdownSection()
+    calibration: CalibrationSection = CalibrationSection()
+    steady: SteadySection = SteadySection()
+    fractional: FractionalSection = FractionalSection()
+
+    def check_physics(self) -> None:
+        super().check_physics()
+        _with_prefix("sweep", self.sweep.build_profile)
+        _with_prefix("shutdown", self.shutdown.build_profile)
+        _with_prefix("fractional", lambda: FractionalShearParams(1.0, self.fractional.beta, tuple(self.fractional.band_hz),
+                                                                 self.fractional.order, self.fractional.reference_hz))
+        s = self.steady
+        if s.f_max_hz <= s.f_min_hz:
+            raise _config_error("steady.f_max_hz", s.f_max_hz, f"> steady.f_min_hz = {s.f_min_hz}")
+        lo, hi = s.phase_band_hz
+        if not 0 < lo < hi:
+            raise _config_error("steady.phase_band_hz", s.phase_band_hz, "two frequencies 0 < low < high [Hz]")
+        for name in ("working_xi", "xi_for_z"):
+            _with_prefix("steady", lambda n=name: ScreenBody.from_paper(xi_x=getattr(s, n)) and None)
+        for name in ("working_z", "z_for_xi"):
+            _with_prefix("steady", lambda n=name: ScreenBody.from_paper(z_x=getattr(s, n)) and None)
+        for i, xi in enumerate(s.xi_values):
+            _with_prefix(f"steady.xi_values[{i}]", lambda v=xi: ScreenBody.from_paper(xi_x=v) and None)
+        for i, z in enumerate(s.z_values):
+            _with_prefix(f"steady.z_values[{i}]", lambda v=z: ScreenBody.from_paper(z_x=v) and None)
+
+
+def _config_error(key, value, allowed):
+    from flipflow_opt.study.config import ConfigError
+
+    return ConfigError(f"{key}: {value!r} is invalid: must be {allowed}")
+
+
+# ------------------------------------------------------------------------------------------------ steps
+
+_TARGETS = {"fixed_first": ("fixed", 0), "fixed_second": ("fixed", 1), "floating_first": ("floating", 0),
+            "floating_second": ("floating", 1)}
+
+
+def _err_pct(value, ref):
+    return 100.0 * (value - ref) / ref
+
+
+def resonance_table(body, unit_exciter, sweep_table) -> list[dict]:
+    """Resonance frequencies three ways against Table 3 (x direction)."""
+    modes = body.undamped_modes_hz("x")
+    acc1 = steady_peaks_hz(body, unit_exciter, quantity="acceleration", frame=1)
+    disp1 = steady_peaks_hz(body, unit_exciter, quantity="displacement", frame=1)
+    acc2 = steady_peaks_hz(body, unit_exciter, quantity="acceleration", frame=2)
+    ways = [
+        ("undamped modes (static stiffness)", modes),
+        ("steady peaks, fixed-frame displacement", disp1),
+        ("steady peaks, fixed-frame acceleration", acc1),
+        ("steady peaks, floating-frame acceleration", acc2),
+        ("sweep spectrum peaks, fixed frame", sweep_table["freq_hz"].to_numpy()),
+        ("sweep spectrum peaks, floating frame", sweep_table["freq_floating_hz"].to_numpy()),
+    ]
+    rows = []
+    for name, f in ways:
+        for i in range(2):
+            val = float(f[i]) if len(f) > i else float("nan")
+            sim, exp = TABLE3["simulation"]["freq_hz"][i], TABLE3["experiment"]["freq_hz"][i]
+            rows.append({"method": name, "resonance": i + 1, "freq_hz": val, "paper_sim_hz": sim,
+                         "err_vs_sim_pct": _err_pct(val, sim), "paper_exp_hz": exp, "err_vs_exp_pct": _err_pct(val, exp)})
+    return rows
+
+
+def acceleration_table(unit_table, m0e, calibrated_key) -> list[dict]:
+    """Peak accelerations of both frames near both resonances for eccentric moment ``m0e``."""
+    rows = []
+    for frame in ("fixed", "floating"):
+        for i in range(2):
+            unit = float(unit_table[f"acc_{frame}_g"].iloc[i])
+            sim, exp = TABLE3["simulation"][f"{frame}_g"][i], TABLE3["experiment"][f"{frame}_g"][i]
+            key = f"{frame}_{'first' if i == 0 else 'second'}"
+            rows.append({
+                "figure": key, "role": "calibrated" if key == calibrated_key else "prediction",
+                "acc_g": unit * m0e, "paper_sim_g": sim, "err_vs_sim_pct": _err_pct(unit * m0e, sim),
+                "paper_exp_g": exp, "err_vs_exp_pct": _err_pct(unit * m0e, exp),
+                "m0e_fitting_exp_alone_kg_m": exp / unit, "m0e_fitting_sim_alone_kg_m": sim / unit,
+            })
+    return rows
+
+
+def phase_band(body, exciter, cfg: SteadySection):
+    """Steady phase difference over the working band for Table 2 damping and the working condition."""
+    f = np.linspace(*cfg.phase_band_hz, 801)
+    bodies = {f"Table 2 (xi = {body.xi_x_effective:.3g}, z = {body.z_x:g})": body,
+              f"working condition (xi = {cfg.working_xi:g}, z = {cfg.working_z:g})":
+                  dataclasses.replace(body, xi_x=cfg.working_xi, z_x=cfg.working_z, shear_x=None)}
+    curves = {label: steady_response(b, f, exciter).phase_difference_x_deg for label, b in bodies.items()}
+    crossings = []
+    for label, ph in curves.items():
+        for src, target in STEADY_PHASE_DEG.items():
+            idx = np.where(np.diff(np.sign(ph - target)) != 0)[0]
+            fx = [float(np.interp(target, ph[[i, i + 1]], f[[i, i + 1]]) if ph[i + 1] > ph[i]
+                        else np.interp(target, ph[[i + 1, i]], f[[i + 1, i]])) for i in idx]
+            crossings.append({"curve": label, "paper": f"{src} {target}°",
+                              "crossing_freq_hz": ", ".join(f"{v:.3f}" for v in fx) or "none in band",
+                              "phase_at_13hz_deg": float(np.interp(13.0, f, ph))})
+    return f, curves, crossings
+
+
+def damping_families(body, exciter, cfg: SteadySection):
+    """Figs 8–9: relative displacement and phase difference for families of xi (z fixed) and z."""
+    f = np.linspace(cfg.f_min_hz, cfg.f_max_hz, cfg.n_points)
+    fams = {"xi": {}, "z": {}}
+    for xi in cfg.xi_values:
+        fams["xi"][f"xi = {xi:g}"] = steady_response(dataclasses.replace(body, xi_x=xi, z_x=cfg.z_for_xi, shear_x=None), f, exciter)
+    for z in cfg.z_values:
+        fams["z"][f"z = {z:g}"] = steady_response(dataclasses.replace(body, xi_x=cfg.xi_for_z, z_x=z, shear_x=None), f, exciter)
+    return f, fams
+
+
+def _fractional_variant(body, cfg: FractionalSection) -> ScreenBody:
+    """The body with a fractional x shear spring whose ``Im G/ω`` at the reference frequency equals
+    the Kelvin–Voigt ``r2x`` (exact: ``Im G`` is linear in C and independent of K0)."""
+    band = tuple(cfg.band_hz)
+    unit = ScreenBody.from_paper(**{**_body_kw(body), "xi_x": None,
+                                    "shear_x": FractionalShearParams(1e-9, cfg.beta, band, cfg.order, cfg.reference_hz)})
+    c = body.r2x / unit.r2x * 1e-9
+    return dataclasses.replace(body, xi_x=None, shear_x=FractionalShearParams(c, cfg.beta, band, cfg.order, cfg.reference_hz))
+
+
+def _body_kw(body):
+    return {f.name: getattr(body, f.name) for f in dataclasses.fields(body) if f.init}
+
+
+# ------------------------------------------------------------------------------------------------ run
+
+def run_body_study(cfg: BodyStudyConfig, out_dir: Path, *, config_path: str | None = None, quiet: bool = False) -> Path:
+    """Run the body study and write its tables, figures, report and provenance to ``out_dir``."""
+    from flipflow_opt.study.body_report import write_report
+
+    prog = Progress(total=8, quiet=quiet)
+    body = cfg.machine.build_body()
+    given = cfg.machine.build_exciter()
+    profile = cfg.sweep.build_profile()
+    sw = dict(duration_s=cfg.sweep.duration_s, sample_hz=cfg.sweep.sample_hz)
+    unit = Exciter.eccentric(1.0) if (given is None or given.is_eccentric) else Exciter.constant_force(1.0)
+
+    prog.step(f"start-up sweep at unit excitation ({profile})")
+    unit_df = simulate_sweep(body, unit, profile, **sw)
+    unit_tab = analyse_sweep(unit_df, rel_band=cfg.sweep.rel_band)
+
+    prog.step("calibrating the excitation" if given is None else "using the configured exciter")
+    frame, i = _TARGETS[cfg.calibration.target]
+    if given is None:
+        target = TABLE3[cfg.calibration.source][f"{frame}_g"][i]
+        m0e = target / float(unit_tab[f"acc_{frame}_g"].iloc[i])
+        exciter = Exciter.eccentric(m0e)
+        calibration = {"unknown": "m0e [kg·m]", "value": m0e, "fitted_to": f"Table 3 {cfg.calibration.source}, "
+                       f"{frame} frame, {'first' if i == 0 else 'second'} resonance", "target_g": target,
+                       "method": "exact rescaling of the unit-moment sweep (the model is linear in m0e)"}
+        calibrated_key = cfg.calibration.target
+    else:
+        exciter, calibrated_key = given, None
+        m0e = given.m0e if given.is_eccentric else given.force_n
+        calibration = {"unknown": None, "value": m0e, "fitted_to": "nothing (exciter given in machine.exciter)"}
+    prog.note(f"m0e = {m0e:.5g}")
+
+    prog.step("resonances three ways and peak accelerations")
+    res_rows = resonance_table(body, unit, unit_tab)
+    acc_rows = acceleration_table(unit_tab, m0e, calibrated_key)
+
+    prog.step("steady phase difference over the working band")
+    f_band, phase_curves, crossings = phase_band(body, exciter, cfg.steady)
+
+    prog.step("damping families (Figs 8-9)")
+    f_fam, fams = damping_families(body, exciter, cfg.steady)
+
+    prog.step("start-up and shut-down sweeps at the calibrated excitation")
+    start_df = simulate_sweep(body, exciter, profile, **sw)
+    shut_df = simulate_sweep(body, exciter, cfg.shutdown.build_profile(), duration_s=cfg.shutdown.duration_s,
+                             sample_hz=cfg.sweep.sample_hz, initial="steady")
+    start_tab = analyse_sweep(start_df, rel_band=cfg.sweep.rel_band)
+
+    prog.step("fractional x shear spring variant")
+    frac = None
+    if cfg.fractional.enabled and body.shear_x is None:
+        fbody = _fractional_variant(body, cfg.fractional)
+        fdf = simulate_sweep(fbody, exciter, profile, **sw)
+        frac = {"body": fbody, "sweep": analyse_sweep(fdf, rel_band=cfg.sweep.rel_band),
+                "steady_acc_peaks_hz": steady_peaks_hz(fbody, unit, quantity="acceleration", frame=1),
+                "modes_static_hz": fbody.undamped_modes_hz("x"), "df": fdf}
+
+    prog.step("writing tables, figures and report")
+    with staged_output_dir(out_dir) as stage:
+        pd.DataFrame(res_rows).to_csv(stage / "table3_resonances.csv", index=False)
+        pd.DataFrame(acc_rows).to_csv(stage / "table3_accelerations.csv", index=False)
+        start_tab.to_csv(stage / "startup_resonances.csv", index=False)
+        start_df.to_csv(stage / "startup_sweep.csv", index=False, float_format="%.6e")
+        shut_df.to_csv(stage / "shutdown_sweep.csv", index=False, float_format="%.6e")
+        pd.DataFrame({"freq_hz": f_band, **phase_curves}).to_csv(stage / "phase_band.csv", index=False)
+        pd.DataFrame(crossings).to_csv(stage / "phase_band_crossings.csv", index=False)
+        fam_cols = {"freq_hz": f_fam}
+        for fam, curves in fams.items():
+            for label, r in curves.items():
+                fam_cols[f"rel_disp_m [{label}]"] = r.relative_displacement_x
+                fam_cols[f"amp_diff_m [{label}]"] = r.amplitude_difference_x
+                fam_cols[f"phase_deg [{label}]"] = r.phase_difference_x_deg
+        pd.DataFrame(fam_cols).to_csv(stage / "damping_families.csv", index=False)
+        write_json(stage / "calibration.json", calibration)
+        figures = _write_figures(stage, f_band, phase_curves, f_fam, fams, start_df, shut_df, start_tab, frac)
+        write_report(stage, cfg=cfg, body=body, exciter=exciter, calibration=calibration, res_rows=res_rows,
+                     acc_rows=acc_rows, crossings=crossings, start_tab=start_tab, frac=frac, figures=figures,
+                     profile=profile)
+        write_json(stage / "provenance.json", provenance(cfg, config_path, extra={"calibration": calibration}))
+    return out_dir
+
+
+def _write_figures(stage, f_band, phase_curves, f_fam, fams, start_df, shut_df, start_tab, frac) -> list[str]:
+    marks = {f"paper {k} {v}°": v for k, v in STEADY_PHASE_DEG.items()}
+    figs = {
+        "phase_band": plots.curve_family(f_band, [("steady phase difference |arg(X2/X1)|", phase_curves)],
+                                         "phase difference [deg]", marks=marks),
+        "fig8_relative_displacement": plots.curve_family(
+            f_fam, [(t, {k: 1e3 * r.relative_displacement_x for k, r in fams[key].items()})
+                    for key, t in (("xi", "damping ratio (z fixed)"), ("z", "relative damping (xi fixed)"))],
+            "|X1 - X2| [mm]", logy=True),
+        "fig9_phase_difference": plots.curve_family(
+            f_fam, [(t, {k: r.phase_difference_x_deg for k, r in fams[key].items()})
+                    for key, t in (("xi", "damping ratio (z fixed)"), ("z", "relative damping (xi fixed)"))],
+            "phase difference [deg]"),
+        "startup_history": plots.sweep_history(start_df, "start-up sweep (calibrated excitation)"),
+        "shutdown_history": plots.sweep_history(shut_df, "shut-down (coast-down) from steady state"),
+        "startup_spectrum": plots.spectra({"fixed frame": sweep_spectrum(start_df, "ax1_g"),
+                                           "floating frame": sweep_spectrum(start_df, "ax2_g")},
+                                          "start-up spectrum, Blackman window, 1 kHz", marks_hz=start_tab["freq_hz"]),
+    }
+    if frac is not None:
+        figs["fractional_spectrum"] = plots.spectra(
+            {"Kelvin-Voigt, fixed frame": sweep_spectrum(start_df, "ax1_g"),
+             "fractional, fixed frame": sweep_spectrum(frac["df"], "ax1_g")},
+            "start-up spectrum: Kelvin-Voigt vs fractional x shear spring")
+    names = []
+    for name, fig in figs.items():
+        plots.save_figure(fig, stage / name)
+        names.append(name)
+    return names
+
+
+register_study_kind("body", BodyStudyConfig, run_body_study)

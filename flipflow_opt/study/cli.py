@@ -1,0 +1,91 @@
+"""Command line: ``flipflow run CONFIG`` and ``flipflow validate CONFIG``.
+
+Each subcommand is a small function returning an exit code: 0 success, 1 the run failed, 2 bad
+input (config or usage). Errors are one line on stderr; ``--debug`` shows the traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import traceback
+from pathlib import Path
+
+from flipflow_opt import __version__
+from flipflow_opt._validation import ParameterError
+from flipflow_opt.study.config import ConfigError, load_config, study_kinds
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+def _study_name(args, cfg) -> str:
+    return args.name or cfg.study.name or Path(args.config).stem
+
+
+def cmd_validate(args) -> int:
+    """Check a config file without running it."""
+    cfg = load_config(args.config)
+    print(f"{args.config}: ok (study kind {cfg.study.kind!r}, name {_study_name(args, cfg)!r}, "
+          f"config hash {cfg.config_hash()[:12]})")
+    return EXIT_OK
+
+
+def cmd_run(args) -> int:
+    """Run a study and write ``results/NAME/``."""
+    cfg = load_config(args.config)
+    kind = study_kinds()[cfg.study.kind]
+    out_dir = Path(args.results_dir) / _study_name(args, cfg)
+    path = kind.run(cfg, out_dir, config_path=str(args.config), quiet=args.quiet)
+    if not args.quiet:
+        print(f"results written to {path}", file=sys.stderr)
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``flipflow``."""
+    p = argparse.ArgumentParser(prog="flipflow", description="Flip-flow screen design studies (Tang 2020 models).")
+    p.add_argument("--version", action="version", version=f"flipflow-opt {__version__}")
+    p.add_argument("--debug", action="store_true", help="show tracebacks on errors")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run a study from a TOML config")
+    run.add_argument("config", help="study config file (TOML)")
+    run.add_argument("--name", default=None, help="study name (default: study.name, else the file's stem)")
+    run.add_argument("--results-dir", default="results", help="parent folder of the study's results (default: results)")
+    run.add_argument("--quiet", action="store_true", help="no progress output")
+    run.set_defaults(func=cmd_run)
+
+    val = sub.add_parser("validate", help="check a config file without running it")
+    val.add_argument("config", help="study config file (TOML)")
+    val.add_argument("--name", default=None, help=argparse.SUPPRESS)
+    val.set_defaults(func=cmd_validate)
+    return p
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``flipflow`` console script."""
+    parser = build_parser()
+    argv = list(sys.argv[1:] if argv is None else argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse already printed its message
+        return EXIT_BAD_INPUT if exc.code not in (0, None) else EXIT_OK
+    try:
+        return args.func(args)
+    except (ConfigError, ParameterError) as err:
+        if args.debug:
+            traceback.print_exc()
+        print(f"flipflow: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("flipflow: interrupted", file=sys.stderr)
+        return 130
+    except Exception as err:  # a failed computation: one line, traceback with --debug
+        if args.debug:
+            traceback.print_exc()
+        print(f"flipflow: failed: {type(err).__name__}: {err}", file=sys.stderr)
+        return EXIT_FAILED
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

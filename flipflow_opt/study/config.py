@@ -1,0 +1,207 @@
+"""Typed study configuration: TOML read into validated objects, errors with the key's path.
+
+A study file has a ``[study]`` table whose ``kind`` selects the schema (registered by each study
+module with :func:`register_study_kind`), a ``[machine]`` table with the physical design (defaults:
+the paper's machine) and kind-specific tables. Unknown keys, wrong types and out-of-range values are
+errors that name the key path, e.g. ``machine.body.k2x: ... (got -5.0)``; the physical ranges are
+checked by the parameter dataclasses themselves, so config and code share one rule.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from flipflow_opt._validation import ParameterError
+from flipflow_opt.body.params import Exciter, FractionalShearParams, ScreenBody
+
+
+class ConfigError(ValueError):
+    """A study configuration that cannot be used; the message names the key path."""
+
+
+class ConfigModel(BaseModel):
+    """Base of every config table: unknown keys are errors, types are strict, values frozen."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+class StudySection(ConfigModel):
+    """``[study]``: what to run."""
+
+    kind: str
+    name: str | None = Field(default=None, pattern=r"^[A-Za-z0-9_.-]+$")
+    description: str = ""
+    seed: int = Field(default=0, ge=0)
+
+
+class FractionalShearConfig(ConfigModel):
+    """``[machine.body.shear_x]``: a fractional x shear spring (see FractionalShearParams)."""
+
+    C: float
+    beta: float
+    band_hz: list[float] = Field(default=[0.01, 1000.0], min_length=2, max_length=2)
+    order: int = 5
+    reference_hz: float = 13.0
+
+    def build(self) -> FractionalShearParams:
+        """The parameter dataclass (validates ranges)."""
+        return FractionalShearParams(C=self.C, beta=self.beta, band_hz=tuple(self.band_hz), order=self.order,
+                                     reference_hz=self.reference_hz)
+
+
+class BodyConfig(ConfigModel):
+    """``[machine.body]``: overrides of :meth:`ScreenBody.from_paper` (same names, same ties)."""
+
+    m1: float | None = None
+    m2: float | None = None
+    k1x: float | None = None
+    k1y: float | None = None
+    k2x: float | None = None
+    k2y: float | None = None
+    xi_x: float | None = None
+    z_x: float | None = None
+    xi_y: float | None = None
+    z_y: float | None = None
+    shear_x: FractionalShearConfig | None = None
+
+    def build(self) -> ScreenBody:
+        """The :class:`ScreenBody` (raises ParameterError with the field name)."""
+        kw = {k: v for k, v in self if v is not None and k != "shear_x"}
+        if self.shear_x is not None:
+            try:
+                kw["shear_x"] = self.shear_x.build()
+            except ParameterError as err:
+                raise err.prefixed("shear_x") from None
+        return ScreenBody.from_paper(**kw)
+
+
+class ExciterConfig(ConfigModel):
+    """``[machine.exciter]``: eccentric moment ``m0e`` [kg·m] or constant force ``force_n`` [N]."""
+
+    m0e: float | None = None
+    force_n: float | None = None
+
+    def build(self) -> Exciter:
+        """The :class:`Exciter` (raises ParameterError with the field name)."""
+        return Exciter(m0e=self.m0e, force_n=self.force_n)
+
+
+class MachineConfig(ConfigModel):
+    """``[machine]``: the physical design; defaults are the paper's machine."""
+
+    body: BodyConfig = BodyConfig()
+    exciter: ExciterConfig | None = None
+
+    def build_body(self) -> ScreenBody:
+        """The screen body of this machine."""
+        return self.body.build()
+
+    def build_exciter(self) -> Exciter | None:
+        """The exciter, or None when the study calibrates it."""
+        return self.exciter.build() if self.exciter is not None else None
+
+
+class StudyConfig(ConfigModel):
+    """Base schema of every study kind."""
+
+    study: StudySection
+    machine: MachineConfig = MachineConfig()
+
+    def check_physics(self) -> None:
+        """Build the physical objects once so that range errors surface before any computation."""
+        _with_prefix("machine.body", self.machine.build_body)
+        _with_prefix("machine.exciter", self.machine.build_exciter)
+
+    def config_hash(self) -> str:
+        """SHA-256 of the canonical JSON of the validated config (defaults filled in)."""
+        text = json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _with_prefix(prefix: str, fn: Callable):
+    try:
+        return fn()
+    except ParameterError as err:
+        raise ConfigError(f"{prefix}.{err.field}: {err.value!r} is invalid: must be {err.allowed}") from None
+
+
+@dataclass(frozen=True)
+class StudyKind:
+    """A registered study kind: its config schema and its runner ``run(config, out_dir, progress)``."""
+
+    name: str
+    config_cls: type
+    run: Callable
+
+
+_KINDS: dict[str, StudyKind] = {}
+
+
+def register_study_kind(name: str, config_cls: type, run: Callable) -> None:
+    """Register a study kind (called by each study module at import)."""
+    _KINDS[name] = StudyKind(name, config_cls, run)
+
+
+def study_kinds() -> dict[str, StudyKind]:
+    """The registered study kinds by name."""
+    import flipflow_opt.study.kinds  # noqa: F401  (registers the built-in kinds)
+
+    return dict(_KINDS)
+
+
+def format_validation_error(err: ValidationError) -> list[str]:
+    """One line per pydantic error: ``key.path: message (got value)``."""
+    lines = []
+    for e in err.errors():
+        loc = ".".join(str(p) for p in e["loc"])
+        msg = e["msg"]
+        if e["type"] == "extra_forbidden":
+            msg = "unknown key"
+        elif e["type"] == "missing":
+            msg = "required key is missing"
+        got = "" if e["type"] == "missing" else f" (got {e['input']!r})"
+        lines.append(f"{loc}: {msg}{got}")
+    return lines
+
+
+def parse_config(data: dict, source: str = "<config>") -> StudyConfig:
+    """Validate a config mapping into the schema of its ``study.kind``; raises :class:`ConfigError`."""
+    kinds = study_kinds()
+    study = data.get("study") if isinstance(data, dict) else None
+    if not isinstance(study, dict) or "kind" not in study:
+        raise ConfigError(f"{source}: study.kind: required key is missing (one of {sorted(kinds)})")
+    kind = study["kind"]
+    if kind not in kinds:
+        raise ConfigError(f"{source}: study.kind: unknown study kind {kind!r} (one of {sorted(kinds)})")
+    try:
+        cfg = kinds[kind].config_cls.model_validate(data)
+    except ValidationError as err:
+        lines = format_validation_error(err)
+        more = f" (and {len(lines) - 1} more: {'; '.join(lines[1:])})" if len(lines) > 1 else ""
+        raise ConfigError(f"{source}: {lines[0]}{more}") from None
+    try:
+        cfg.check_physics()
+    except ConfigError as err:
+        raise ConfigError(f"{source}: {err}") from None
+    return cfg
+
+
+def load_config(path: str | Path) -> StudyConfig:
+    """Read a TOML study file and validate it; raises :class:`ConfigError` with the key path."""
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{p}: no such config file")
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{p}: not valid TOML: {err}") from None
+    except UnicodeDecodeError as err:
+        raise ConfigError(f"{p}: not a UTF-8 text file: {err}") from None
+    return parse_config(data, str(p))

@@ -1,0 +1,91 @@
+"""Figures of the studies (matplotlib's object API: nothing is drawn at import or on a screen)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+
+
+def save_figure(fig: Figure, stem: Path) -> list[Path]:
+    """Save ``fig`` as ``stem.png`` (150 dpi) and ``stem.svg``; return the paths."""
+    stem = Path(stem)
+    paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
+    fig.savefig(paths[0], dpi=150, bbox_inches="tight")
+    fig.savefig(paths[1], bbox_inches="tight")
+    return paths
+
+
+def curve_family(freq_hz, families: list[tuple[str, dict]], ylabel: str, marks: dict | None = None,
+                 logy: bool = False) -> Figure:
+    """Side-by-side panels, one per ``(title, {label: y})`` family, against frequency [Hz]."""
+    fig = Figure(figsize=(5.0 * len(families), 3.8))
+    axes = fig.subplots(1, len(families), squeeze=False)[0]
+    for ax, (title, curves) in zip(axes, families):
+        for label, y in curves.items():
+            ax.plot(freq_hz, y, label=label, lw=1.2)
+        for label, value in (marks or {}).items():
+            ax.axhline(value, ls="--", lw=0.8, color="k", alpha=0.6)
+            ax.annotate(label, (freq_hz[0], value), fontsize=7, va="bottom")
+        if logy:
+            ax.set_yscale("log")
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("excitation frequency [Hz]")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def sweep_history(df, title: str) -> Figure:
+    """Excitation frequency and the x accelerations of both frames against time."""
+    fig = Figure(figsize=(8.0, 6.0))
+    ax0, ax1, ax2 = fig.subplots(3, 1, sharex=True)
+    ax0.plot(df["t_s"], df["freq_hz"], color="k", lw=1)
+    ax0.set_ylabel("frequency [Hz]")
+    ax1.plot(df["t_s"], df["ax1_g"], lw=0.5)
+    ax1.set_ylabel("fixed frame a_x [g]")
+    ax2.plot(df["t_s"], df["ax2_g"], lw=0.5, color="tab:red")
+    ax2.set_ylabel("floating frame a_x [g]")
+    ax2.set_xlabel("time [s]")
+    for ax in (ax0, ax1, ax2):
+        ax.grid(True, alpha=0.3)
+    ax0.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+def spectra(spectra_by_label: dict, title: str, f_max_hz: float = 30.0, marks_hz=()) -> Figure:
+    """Amplitude spectra ``{label: Spectrum}`` up to ``f_max_hz``, with vertical marks."""
+    fig = Figure(figsize=(7.0, 3.8))
+    ax = fig.subplots()
+    for label, s in spectra_by_label.items():
+        sel = s.freq_hz <= f_max_hz
+        ax.plot(s.freq_hz[sel], s.amplitude[sel], label=label, lw=1)
+    for f in marks_hz:
+        ax.axvline(f, ls=":", color="k", lw=0.8)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("amplitude [g] (Blackman, coherent gain corrected)")
+    ax.set_title(title, fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def markdown_table(rows: list[dict], columns: list[str] | None = None, fmt: str = "{:.4g}") -> str:
+    """A GitHub-markdown table of ``rows`` (numbers formatted with ``fmt``)."""
+    if not rows:
+        return ""
+    cols = columns or list(rows[0])
+
+    def cell(v):
+        if isinstance(v, (float, np.floating)):
+            return "" if np.isnan(v) else fmt.format(v)
+        return str(v)
+
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    lines += ["| " + " | ".join(cell(r.get(c, "")) for c in cols) + " |" for r in rows]
+    return "\n".join(lines)
