@@ -36,8 +36,8 @@ PAPER_TABLE2 = {
     "z": 12.0,  # relative damping
 }
 
-_XI_RANGE = (0.0, 10.0)
-_Z_RANGE = (0.0, 1000.0)
+XI_RANGE = (0.0, 10.0)
+Z_RANGE = (0.0, 1000.0)
 
 
 @dataclass(frozen=True)
@@ -117,13 +117,13 @@ class ScreenBody:
     def __post_init__(self):
         for name in ("m1", "m2", "k1x", "k1y", "k2x", "k2y"):
             check_positive(name, getattr(self, name))
-        check_range("z_x", self.z_x, *_Z_RANGE)
-        check_range("z_y", self.z_y, *_Z_RANGE)
-        check_range("xi_y", self.xi_y, *_XI_RANGE)
+        check_range("z_x", self.z_x, *Z_RANGE)
+        check_range("z_y", self.z_y, *Z_RANGE)
+        check_range("xi_y", self.xi_y, *XI_RANGE)
         if self.shear_x is None:
             if self.xi_x is None:
-                raise ParameterError("xi_x", None, f"a number in {list(_XI_RANGE)} with a Kelvin–Voigt x shear spring")
-            check_range("xi_x", self.xi_x, *_XI_RANGE)
+                raise ParameterError("xi_x", None, f"a number in {list(XI_RANGE)} with a Kelvin–Voigt x shear spring")
+            check_range("xi_x", self.xi_x, *XI_RANGE)
         else:
             if not isinstance(self.shear_x, FractionalShearParams):
                 raise ParameterError("shear_x", self.shear_x, "None or a FractionalShearParams")

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
 import pandas as pd
@@ -31,9 +31,10 @@ from flipflow_opt.body import (
     steady_response,
     sweep_spectrum,
 )
+from flipflow_opt.body.params import XI_RANGE, Z_RANGE
 from flipflow_opt.reference import STEADY_PHASE_DEG, TABLE3
 from flipflow_opt.study import plots
-from flipflow_opt.study.config import ConfigModel, StudyConfig, _with_prefix, register_study_kind
+from flipflow_opt.study.config import ConfigModel, StudyConfig, with_key_prefix, config_error, register_study_kind
 from flipflow_opt.study.output import Progress, staged_output_dir, write_json
 from flipflow_opt.study.provenance import provenance
 
@@ -46,8 +47,8 @@ class SweepSection(ConfigModel):
     f_end_hz: float = 25.0
     ramp_s: float = 6.0
     time_constant_s: float = 1.5
-    duration_s: float | None = None
-    sample_hz: float = 1000.0
+    duration_s: float | None = Field(default=None, gt=0.0)
+    sample_hz: float = Field(default=1000.0, gt=0.0, le=100_000.0)
     rel_band: float = Field(default=0.25, gt=0.0, le=1.0)
 
     def build_profile(self):
@@ -62,7 +63,7 @@ class ShutdownSection(ConfigModel):
 
     f_start_hz: float = 25.0
     time_constant_s: float = 2.0
-    duration_s: float = 8.0
+    duration_s: float = Field(default=8.0, gt=0.0)
 
     def build_profile(self):
         """The coast-down profile."""
@@ -76,6 +77,10 @@ class CalibrationSection(ConfigModel):
     source: Literal["experiment", "simulation"] = "experiment"
 
 
+_Xi = Annotated[float, Field(ge=XI_RANGE[0], le=XI_RANGE[1])]
+_Z = Annotated[float, Field(ge=Z_RANGE[0], le=Z_RANGE[1])]
+
+
 class SteadySection(ConfigModel):
     """``[steady]``: frequency grids and damping families of the steady-response curves."""
 
@@ -83,12 +88,12 @@ class SteadySection(ConfigModel):
     f_max_hz: float = Field(default=25.0, gt=0.0)
     n_points: int = Field(default=2401, ge=50, le=200_000)
     phase_band_hz: list[float] = Field(default=[12.0, 14.0], min_length=2, max_length=2)
-    working_xi: float = 0.1
-    working_z: float = 10.0
-    xi_values: list[float] = Field(default=[0.03, 0.05, 0.1, 0.15, 0.2], min_length=1)
-    z_for_xi: float = 10.0
-    z_values: list[float] = Field(default=[10.0, 12.0, 15.0, 20.0, 25.0], min_length=1)
-    xi_for_z: float = 0.03
+    working_xi: _Xi = 0.1
+    working_z: _Z = 10.0
+    xi_values: list[_Xi] = Field(default=[0.03, 0.05, 0.1, 0.15, 0.2], min_length=1)
+    z_for_xi: _Z = 10.0
+    z_values: list[_Z] = Field(default=[10.0, 12.0, 15.0, 20.0, 25.0], min_length=1)
+    xi_for_z: _Xi = 0.03
 
 
 class FractionalSection(ConfigModel):
@@ -113,30 +118,16 @@ class BodyStudyConfig(StudyConfig):
 
     def check_physics(self) -> None:
         super().check_physics()
-        _with_prefix("sweep", self.sweep.build_profile)
-        _with_prefix("shutdown", self.shutdown.build_profile)
-        _with_prefix("fractional", lambda: FractionalShearParams(1.0, self.fractional.beta, tuple(self.fractional.band_hz),
+        with_key_prefix("sweep", self.sweep.build_profile)
+        with_key_prefix("shutdown", self.shutdown.build_profile)
+        with_key_prefix("fractional", lambda: FractionalShearParams(1.0, self.fractional.beta, tuple(self.fractional.band_hz),
                                                                  self.fractional.order, self.fractional.reference_hz))
         s = self.steady
         if s.f_max_hz <= s.f_min_hz:
-            raise _config_error("steady.f_max_hz", s.f_max_hz, f"> steady.f_min_hz = {s.f_min_hz}")
+            raise config_error("steady.f_max_hz", s.f_max_hz, f"> steady.f_min_hz = {s.f_min_hz}")
         lo, hi = s.phase_band_hz
         if not 0 < lo < hi:
-            raise _config_error("steady.phase_band_hz", s.phase_band_hz, "two frequencies 0 < low < high [Hz]")
-        for name in ("working_xi", "xi_for_z"):
-            _with_prefix("steady", lambda n=name: ScreenBody.from_paper(xi_x=getattr(s, n)) and None)
-        for name in ("working_z", "z_for_xi"):
-            _with_prefix("steady", lambda n=name: ScreenBody.from_paper(z_x=getattr(s, n)) and None)
-        for i, xi in enumerate(s.xi_values):
-            _with_prefix(f"steady.xi_values[{i}]", lambda v=xi: ScreenBody.from_paper(xi_x=v) and None)
-        for i, z in enumerate(s.z_values):
-            _with_prefix(f"steady.z_values[{i}]", lambda v=z: ScreenBody.from_paper(z_x=v) and None)
-
-
-def _config_error(key, value, allowed):
-    from flipflow_opt.study.config import ConfigError
-
-    return ConfigError(f"{key}: {value!r} is invalid: must be {allowed}")
+            raise config_error("steady.phase_band_hz", s.phase_band_hz, "two frequencies 0 < low < high [Hz]")
 
 
 # ------------------------------------------------------------------------------------------------ steps

@@ -116,8 +116,8 @@ class StudyConfig(ConfigModel):
 
     def check_physics(self) -> None:
         """Build the physical objects once so that range errors surface before any computation."""
-        _with_prefix("machine.body", self.machine.build_body)
-        _with_prefix("machine.exciter", self.machine.build_exciter)
+        with_key_prefix("machine.body", self.machine.build_body)
+        with_key_prefix("machine.exciter", self.machine.build_exciter)
 
     def config_hash(self) -> str:
         """SHA-256 of the canonical JSON of the validated config (defaults filled in)."""
@@ -125,11 +125,16 @@ class StudyConfig(ConfigModel):
         return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _with_prefix(prefix: str, fn: Callable):
+def config_error(key: str, value, allowed: str) -> ConfigError:
+    """A :class:`ConfigError` for ``key`` with its bad ``value`` and the ``allowed`` range."""
+    return ConfigError(f"{key}: {value!r} is invalid: must be {allowed}")
+
+
+def with_key_prefix(prefix: str, fn: Callable):
     try:
         return fn()
     except ParameterError as err:
-        raise ConfigError(f"{prefix}.{err.field}: {err.value!r} is invalid: must be {err.allowed}") from None
+        raise config_error(f"{prefix}.{err.field}", err.value, err.allowed) from None
 
 
 @dataclass(frozen=True)
@@ -160,7 +165,7 @@ def format_validation_error(err: ValidationError) -> list[str]:
     """One line per pydantic error: ``key.path: message (got value)``."""
     lines = []
     for e in err.errors():
-        loc = ".".join(str(p) for p in e["loc"])
+        loc = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in e["loc"]).lstrip(".")
         msg = e["msg"]
         if e["type"] == "extra_forbidden":
             msg = "unknown key"
