@@ -34,15 +34,15 @@ class ParameterError(ValueError):
 
 
 def _finite_number(field: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        try:
-            value = float(value)  # numpy scalars
-        except (TypeError, ValueError):
-            raise ParameterError(field, value, "a finite real number") from None
-    value = float(value)
-    if not math.isfinite(value):
+    """``value`` as a float if it is a finite real number (int, float or numpy scalar; not bool/str)."""
+    import numpy as np
+
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ParameterError(field, value, "a finite real number")
-    return value
+    v = float(value)
+    if not math.isfinite(v):
+        raise ParameterError(field, value, "a finite real number")
+    return v
 
 
 def check_positive(field: str, value: object) -> float:

@@ -263,8 +263,6 @@ def test_from_paper_validation(field, value):
     _check_error(exc, field, value)
 
 
-@pytest.mark.xfail(strict=True, reason="package bug: from_paper copies a bad xi_x into xi_y, and __post_init__ "
-                                       "checks xi_y first, so the error names xi_y, not the field the user gave")
 @pytest.mark.parametrize("value", [-1.0, float("nan"), "low"])
 def test_from_paper_bad_xi_x_names_xi_x(value):
     with pytest.raises(ParameterError) as exc:
@@ -272,8 +270,6 @@ def test_from_paper_bad_xi_x_names_xi_x(value):
     _check_error(exc, "xi_x", value)
 
 
-@pytest.mark.xfail(strict=True, reason="package bug: from_paper computes the tie k2y = 2.0*k2x before "
-                                       "validation, so a non-number k2x raises TypeError")
 @pytest.mark.parametrize("value", ["stiff", None])
 def test_from_paper_non_number_k2x_is_a_parameter_error(value):
     with pytest.raises(ParameterError) as exc:
@@ -281,14 +277,12 @@ def test_from_paper_non_number_k2x_is_a_parameter_error(value):
     _check_error(exc, "k2x", value)
 
 
-@pytest.mark.xfail(strict=True, reason="package bug: _validation._finite_number falls back to float(value), "
-                                       "which accepts numeric strings and bools, and the dataclasses keep them")
 @pytest.mark.parametrize("make, field, value", [
     (lambda v: ScreenBody(**dict(PAPER_KW, m1=v)), "m1", "69.257"),
     (lambda v: Exciter(m0e=v), "m0e", "0.02"),
     (lambda v: FractionalShearParams(C=v, beta=0.5), "C", "300"),
     (lambda v: LinearRamp(ramp_s=v), "ramp_s", "6"),
-    (lambda v: ScreenBody(**dict(PAPER_KW, k2x=v)), "k2x", True),  # bool: float(True) == 1.0 slips through
+    (lambda v: ScreenBody(**dict(PAPER_KW, k2x=v)), "k2x", True),  # a bool is not a number here
 ])
 def test_numeric_strings_are_rejected(make, field, value):
     with pytest.raises(ParameterError) as exc:
@@ -315,9 +309,6 @@ def test_fractional_shear_params_validation(field, value):
     _check_error(exc, field, value)
 
 
-@pytest.mark.xfail(strict=True, reason="package bug: FractionalShearParams converts band_hz with "
-                                       "float(v) for v in band_hz before checking, so a non-iterable or "
-                                       "non-numeric band raises TypeError/ValueError instead of ParameterError")
 @pytest.mark.parametrize("value", [None, 5.0, ("low", 10.0)])
 def test_fractional_band_not_a_pair_of_numbers(value):
     with pytest.raises(ParameterError) as exc:

@@ -71,9 +71,19 @@ class FractionalShearParams:
     def __post_init__(self):
         check_positive("C", self.C)
         check_range("beta", self.beta, 0.0, 1.0, low_open=True, high_open=True)
-        band = tuple(float(v) for v in self.band_hz)
-        if len(band) != 2 or not (0.0 < band[0] < band[1]) or not all(map(math.isfinite, band)):
-            raise ParameterError("band_hz", self.band_hz, "two finite frequencies 0 < low < high [Hz]")
+        allowed = "two finite frequencies 0 < low < high [Hz]"
+        try:
+            band = tuple(self.band_hz)
+        except TypeError:
+            raise ParameterError("band_hz", self.band_hz, allowed) from None
+        if len(band) != 2:
+            raise ParameterError("band_hz", self.band_hz, allowed)
+        try:
+            band = tuple(check_positive("band_hz", v) for v in band)
+        except ParameterError:
+            raise ParameterError("band_hz", self.band_hz, allowed) from None
+        if not band[0] < band[1]:
+            raise ParameterError("band_hz", self.band_hz, allowed)
         object.__setattr__(self, "band_hz", band)
         check_int_range("order", self.order, 1, 20)
         check_positive("reference_hz", self.reference_hz)
@@ -115,11 +125,9 @@ class ScreenBody:
     _fractional: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        for name in ("m1", "m2", "k1x", "k1y", "k2x", "k2y"):
+        for name in ("m1", "m2", "k1x", "k2x", "k1y", "k2y"):
             check_positive(name, getattr(self, name))
         check_range("z_x", self.z_x, *Z_RANGE)
-        check_range("z_y", self.z_y, *Z_RANGE)
-        check_range("xi_y", self.xi_y, *XI_RANGE)
         if self.shear_x is None:
             if self.xi_x is None:
                 raise ParameterError("xi_x", None, f"a number in {list(XI_RANGE)} with a Kelvin–Voigt x shear spring")
@@ -140,6 +148,9 @@ class ScreenBody:
             except ParameterError as err:
                 raise err.prefixed("shear_x") from None
             object.__setattr__(self, "_fractional", spring)
+        # y after x: from_paper copies x values into y, so a bad x value is reported under its own name
+        check_range("xi_y", self.xi_y, *XI_RANGE)
+        check_range("z_y", self.z_y, *Z_RANGE)
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -162,7 +173,9 @@ class ScreenBody:
         kw.setdefault("k1x", t["k1"])
         kw.setdefault("k2x", t["k2"])
         kw.setdefault("k1y", kw["k1x"])
-        kw.setdefault("k2y", 2.0 * kw["k2x"])
+        # the tie is computed only from a number; a bad k2x is then reported by the constructor
+        kw.setdefault("k2y", 2.0 * kw["k2x"] if isinstance(kw["k2x"], (int, float)) and not isinstance(kw["k2x"], bool)
+                      else kw["k2x"])
         kw.setdefault("shear_x", None)
         kw.setdefault("xi_x", t["xi"] if kw["shear_x"] is None else None)
         kw.setdefault("z_x", t["z"])

@@ -12,7 +12,9 @@ Kelvin–Voigt) and the exciter phase ``θ = ∫ω dt`` [rad]. Equations: eq (2)
 
 The integrator is built once per model structure (number of cells, profile kind, number of output
 samples, tolerances) with time normalised to ``[0, 1]``, so all numeric parameters — masses, springs,
-exciter, profile and duration — are inputs of the same CasADi graph and a new design reuses it.
+exciter, profile and duration — are inputs of the same CasADi graph and a new design reuses it. (A new
+duration at the same sample rate changes the number of output samples and so builds, and caches, one
+more integrator.)
 """
 
 from __future__ import annotations
@@ -145,8 +147,8 @@ def simulate_sweep(body: ScreenBody, exciter: Exciter, profile, *, duration_s: f
         ``vx1_m_s …``, accelerations ``ax1_m_s2 …`` and ``ax1_g …`` of both frames. ``df.attrs`` holds
         the inputs (``m0e``, ``force_n``, profile, duration, sample rate).
     """
-    if profile.kind not in PROFILES:
-        raise ParameterError("profile", profile, f"one of {sorted(PROFILES)}")
+    if getattr(profile, "kind", None) not in PROFILES or not isinstance(profile, PROFILES[profile.kind]):
+        raise ParameterError("profile", profile, f"a speed profile ({', '.join(c.__name__ for c in PROFILES.values())})")
     if duration_s is None:
         duration_s = getattr(profile, "ramp_s", None) or 5.0 * profile.time_constant_s
     check_positive("duration_s", duration_s)
@@ -163,7 +165,7 @@ def simulate_sweep(body: ScreenBody, exciter: Exciter, profile, *, duration_s: f
     sol = integ(x0=x0, p=p)
     xs = np.hstack([x0[:, None], np.asarray(sol["xf"])])
     t = np.linspace(0.0, duration_s, n_out)
-    xdot, w = (np.asarray(v) for v in rhs_map(t[None, :], xs, np.repeat(p[:, None], n_out, axis=1)))
+    xdot, w = (np.asarray(v) for v in rhs_map(t[None, :], xs, p[:, None]))  # one p column is broadcast
     if not np.all(np.isfinite(xs)):
         raise FloatingPointError("sweep integration produced non-finite states")
     df = pd.DataFrame({
