@@ -18,48 +18,17 @@ vector (X1, X2), both directions); the script exits with 1 otherwise.
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
-import time
 
 import numpy as np
+
+from _common import best_of, machine_info
 
 from flipflow_opt.body.params import Exciter, ScreenBody
 from flipflow_opt.body.steady import steady_response
 
 TOL = 1e-9
 TARGET_BATCHED = 3.0  # batched solve / vectorised
-
-
-def machine_info() -> str:
-    """Platform, CPU model, core count and library versions, one line each."""
-    import casadi
-    import scipy
-
-    cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo") as fh:
-            cpu = next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")), cpu)
-    except OSError:
-        pass
-    return "\n".join([
-        f"platform : {platform.platform()}",
-        f"cpu      : {cpu}",
-        f"nproc    : {os.cpu_count()}",
-        f"python   : {platform.python_version()}",
-        f"numpy {np.__version__}, scipy {scipy.__version__}, casadi {casadi.__version__}",
-    ])
-
-
-def best_of(fn, repeats: int):
-    """``(best time [s], last result)`` of ``repeats`` calls of ``fn()``."""
-    best, out = float("inf"), None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def _systems(body, f, exciter, d):

@@ -17,12 +17,11 @@ an eccentric exciter (m0e = 0.02 kg·m), sampled at 1 kHz, from rest, rtol = 1e-
 from __future__ import annotations
 
 import argparse
-import os
-import platform
 import sys
-import time
 
 import numpy as np
+
+from _common import best_of, machine_info
 
 from flipflow_opt.body.params import Exciter, FractionalShearParams, ScreenBody
 from flipflow_opt.body.profiles import LinearRamp
@@ -31,36 +30,6 @@ from flipflow_opt.body.sweep import simulate_sweep, sweep_model, sweep_parameter
 RTOL, ATOL = 1e-8, 1e-10
 TARGET = 10.0  # LSODA / CasADi
 COLS = {"x1": 0, "x2": 1, "y1": 4, "y2": 5}  # state index of each displacement
-
-
-def machine_info() -> str:
-    """Platform, CPU model, core count and library versions, one line each."""
-    import casadi
-    import scipy
-
-    cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo") as fh:
-            cpu = next((ln.split(":", 1)[1].strip() for ln in fh if ln.startswith("model name")), cpu)
-    except OSError:
-        pass
-    return "\n".join([
-        f"platform : {platform.platform()}",
-        f"cpu      : {cpu}",
-        f"nproc    : {os.cpu_count()}",
-        f"python   : {platform.python_version()}",
-        f"numpy {np.__version__}, scipy {scipy.__version__}, casadi {casadi.__version__}",
-    ])
-
-
-def best_of(fn, repeats: int):
-    """``(best time [s], last result)`` of ``repeats`` calls of ``fn()``."""
-    best, out = float("inf"), None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t0)
-    return best, out
 
 
 def lsoda_sweep(body, exciter, profile, duration_s, sample_hz):

@@ -114,7 +114,6 @@ def _steady_initial_state(body, exciter, profile, n_cells, p):
     x0[[0, 1, 4, 5]] = [X["x1"].real, X["x2"].real, X["y1"].real, X["y2"].real]
     x0[[2, 3, 6, 7]] = [(1j * w * X[k]).real for k in ("x1", "x2", "y1", "y2")]
     if n_cells:
-        k_i = p[len(_P_NAMES): len(_P_NAMES) + n_cells]
         tau_i = p[len(_P_NAMES) + n_cells:]
         U = X["x1"] - X["x2"]
         x0[_N_BASE:] = (U / (1 + 1j * w * tau_i)).real  # Q = k U/(k + iωr)
