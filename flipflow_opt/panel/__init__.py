@@ -1,0 +1,15 @@
+"""Reduced nonlinear FEM of the polyurethane screen panel (Tang 2020, sect. II.B, IV.B).
+
+A planar, geometrically nonlinear strip of the panel's mid-section (membrane + bending, large
+rotations), Mooney–Rivlin material, follower pressure (eq 27) and self-weight, both ends clamped to the
+beams and following prescribed motions; explicit central differences to periodic steady state.
+"""
+
+from flipflow_opt.panel.material import MooneyRivlin
+from flipflow_opt.panel.motion import HarmonicEndMotion, SampledEndMotion
+from flipflow_opt.panel.result import PanelResult
+from flipflow_opt.panel.solver import SolverSettings, simulate_panel, stable_step, static_equilibrium
+from flipflow_opt.panel.spec import PanelSpec, pressure_from_capacity
+
+__all__ = ["HarmonicEndMotion", "MooneyRivlin", "PanelResult", "PanelSpec", "SampledEndMotion", "SolverSettings",
+           "pressure_from_capacity", "simulate_panel", "stable_step", "static_equilibrium"]

@@ -1,0 +1,360 @@
+"""Compiled inner loops of the panel strip (numba): internal forces, stable step, explicit stepping.
+
+Per unit width, nodes ``0..N`` with positions ``(x, y)``; element ``e`` joins nodes ``e`` and ``e + 1``
+(reference length ``l0``). Forces on the nodes:
+
+- membrane: ``N_e = t·(P(λ_e) + E0·τ·λ̇_e)`` along the element, ``λ = l/l0`` (Kelvin–Voigt viscosity
+  ``τ = η/ω_ref``);
+- bending (discrete elastica): turning angle ``θ_j`` at node j between neighbouring element directions
+  (at the clamps between the clamp direction, horizontal, and the end element); energy
+  ``Σ ½·(D/ℓ_j)·θ_j²`` with ``ℓ_j = l0`` inside and ``l0/2`` at the clamps; moments
+  ``M_j = (D/ℓ_j)·(θ_j + τ·θ̇_j)``;
+- follower pressure ``p`` on the upper face: ``p·(dy, −dx)/2`` on each node of an element;
+- self-weight ``m·g`` and a mass-proportional damping ``−c·m·(v − v_carrier)`` of the motion relative to
+  the straight line between the ends.
+
+Stable step: Gershgorin's theorem on ``M⁻¹K`` of the current tangent stiffness (membrane tangent,
+geometric ``|N|/l`` and bending blocks) bounds ``ω_max``; with Kelvin–Voigt damping
+``ζ = ω_max·τ/2`` the central-difference limit is ``dt = (2/ω_max)(√(1 + ζ²) − ζ)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:
+    import numba
+
+    njit = numba.njit(cache=True, fastmath=False, nogil=True)
+    HAVE_NUMBA = True
+except ImportError:  # pragma: no cover - numba is a declared dependency
+    HAVE_NUMBA = False
+
+    def njit(f):
+        return f
+
+# status codes of run_segment
+OK, NONFINITE, DIVERGED, COLLAPSED, UNSTABLE_FORCED, TOO_MANY_STEPS = 0, 1, 2, 3, 4, 5
+STATUS_TEXT = {
+    OK: "ok",
+    NONFINITE: "non-finite state",
+    DIVERGED: "diverged (displacement beyond the divergence limit)",
+    COLLAPSED: "element collapsed (stretch below 0.05)",
+    UNSTABLE_FORCED: "forced time step above the stable limit",
+    TOO_MANY_STEPS: "time step fell too far below the base step (record capacity exceeded)",
+}
+
+
+@njit
+def _wrap(a):
+    while a > math.pi:
+        a -= 2.0 * math.pi
+    while a < -math.pi:
+        a += 2.0 * math.pi
+    return a
+
+
+@njit
+def _stress(lam, c10, c01, state):
+    """Nominal stress P(λ) and tangent dP/dλ [Pa]."""
+    if state == 0:
+        k = 2.0 * (c10 + c01)
+        il2 = 1.0 / (lam * lam)
+        return k * (lam - il2 / lam), k * (1.0 + 3.0 * il2 * il2)
+    il = 1.0 / lam
+    return (2.0 * c10 * (lam - il * il) + 2.0 * c01 * (1.0 - il * il * il),
+            2.0 * c10 * (1.0 + 2.0 * il * il * il) + 6.0 * c01 * il * il * il * il)
+
+
+def work_buffers(n_nodes):
+    """Scratch arrays of :func:`forces` (allocated once per run, not per step)."""
+    return np.zeros((5, n_nodes))
+
+
+@njit
+def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
+    """Nodal forces (all nodes) into ``fx, fy``; returns ``(stable step or 0, min element length)``.
+
+    ``prm`` = (l0, mass, D, tau, c_carrier, c10, c01, state, t, E0, p, gx, gy, phiL, phiR);
+    ``work`` = :func:`work_buffers`. The carrier velocity is the straight-line interpolation of the
+    end velocities ``v[0], v[n]``.
+    """
+    n = x.size - 1
+    l0, mass, D, tau, ccar = prm[0], prm[1], prm[2], prm[3], prm[4]
+    c10, c01, state, t, E0 = prm[5], prm[6], int(prm[7]), prm[8], prm[9]
+    p, gx, gy, phiL, phiR = prm[10], prm[11], prm[12], prm[13], prm[14]
+    cm = ccar * mass
+    for i in range(n + 1):
+        sfr = i / n
+        vcx = vx[0] + (vx[n] - vx[0]) * sfr
+        vcy = vy[0] + (vy[n] - vy[0]) * sfr
+        fx[i] = mass * gx - cm * (vx[i] - vcx)
+        fy[i] = mass * gy - cm * (vy[i] - vcy)
+    # per-element quantities kept for bending and the step bound
+    phi = work[0]
+    phid = work[1]
+    ll = work[2]
+    bnd = work[3]
+    mom = work[4]
+    lmin = 1e300
+    if want_dt:
+        for i in range(n + 1):
+            bnd[i] = 0.0
+    for e in range(n):
+        dx = x[e + 1] - x[e]
+        dy = y[e + 1] - y[e]
+        l = math.sqrt(dx * dx + dy * dy)
+        ll[e] = l
+        if l < lmin:
+            lmin = l
+        ex = dx / l
+        ey = dy / l
+        dvx = vx[e + 1] - vx[e]
+        dvy = vy[e + 1] - vy[e]
+        lam = l / l0
+        ps, tang = _stress(lam, c10, c01, state)
+        lamd = (dvx * ex + dvy * ey) / l0
+        nf = t * (ps + E0 * tau * lamd)
+        fx[e] += nf * ex
+        fy[e] += nf * ey
+        fx[e + 1] -= nf * ex
+        fy[e + 1] -= nf * ey
+        # pressure on the upper face, normal (dy, -dx)
+        hx = 0.5 * p * dy
+        hy = -0.5 * p * dx
+        fx[e] += hx
+        fy[e] += hy
+        fx[e + 1] += hx
+        fy[e + 1] += hy
+        phi[e] = math.atan2(dy, dx)
+        phid[e] = (ex * dvy - ey * dvx) / l
+        if want_dt:
+            kax = tang * t / l0
+            kgeo = abs(t * ps) / l
+            b = kax if kax > kgeo else kgeo
+            bnd[e] += 2.0 * b
+            bnd[e + 1] += 2.0 * b
+    if D > 0.0:
+        # moments at nodes 0..n
+        for j in range(n + 1):
+            if j == 0:
+                th = _wrap(phi[0] - phiL)
+                thd = phid[0]
+                kj = 2.0 * D / l0
+            elif j == n:
+                th = _wrap(phiR - phi[n - 1])
+                thd = -phid[n - 1]
+                kj = 2.0 * D / l0
+            else:
+                th = _wrap(phi[j] - phi[j - 1])
+                thd = phid[j] - phid[j - 1]
+                kj = D / l0
+            mom[j] = kj * (th + tau * thd)
+            if want_dt:
+                if j == 0:
+                    lm = ll[0]
+                    bnd[1] += 2.0 * kj / (lm * lm)
+                elif j == n:
+                    lm = ll[n - 1]
+                    bnd[n - 1] += 2.0 * kj / (lm * lm)
+                else:
+                    lm = ll[j - 1] if ll[j - 1] < ll[j] else ll[j]
+                    s = kj / (lm * lm)
+                    bnd[j] += 8.0 * s
+                    bnd[j - 1] += 4.0 * s
+                    bnd[j + 1] += 4.0 * s
+        for e in range(n):
+            g = mom[e] - mom[e + 1]
+            l = ll[e]
+            ex = (x[e + 1] - x[e]) / l
+            ey = (y[e + 1] - y[e]) / l
+            # F = -g * dphi/dx ; dphi/dx_{e+1} = (-ey, ex)/l, dphi/dx_e = (ey, -ex)/l
+            fx[e + 1] += g * ey / l
+            fy[e + 1] -= g * ex / l
+            fx[e] -= g * ey / l
+            fy[e] += g * ex / l
+    if not want_dt:
+        return 0.0, lmin
+    wmax2 = 0.0
+    for i in range(1, n):
+        if bnd[i] > wmax2:
+            wmax2 = bnd[i]
+    w = math.sqrt(wmax2 / mass)
+    zeta = 0.5 * w * tau
+    return (2.0 / w) * (math.sqrt(1.0 + zeta * zeta) - zeta), lmin
+
+
+@njit
+def end_positions(t, mode, omega, fcoef, pc_t, pc_c, ramp_T, span, out):
+    """Positions of the two ends at time t into out = (xL, yL, xR, yR)."""
+    for j in range(4):
+        out[j] = 0.0
+    if mode == 0:
+        for k in range(fcoef.shape[0]):
+            ang = (k + 1) * omega * t
+            c = math.cos(ang)
+            s = math.sin(ang)
+            for j in range(4):
+                out[j] += fcoef[k, j, 0] * c - fcoef[k, j, 1] * s
+    else:
+        tt = t
+        if tt < pc_t[0]:
+            tt = pc_t[0]
+        last = pc_t.size - 1
+        if tt >= pc_t[last]:
+            i = last - 1
+            tt = pc_t[last]
+        else:
+            i = np.searchsorted(pc_t, tt, side="right") - 1
+        h = tt - pc_t[i]
+        for j in range(4):
+            out[j] = ((pc_c[0, i, j] * h + pc_c[1, i, j]) * h + pc_c[2, i, j]) * h + pc_c[3, i, j]
+    if ramp_T > 0.0 and t < ramp_T:
+        r = 0.5 * (1.0 - math.cos(math.pi * t / ramp_T))
+        for j in range(4):
+            out[j] *= r
+    out[2] += span
+
+
+@njit
+def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc_t, pc_c, ramp_T, span,
+                safety, forced, allow_unstable, xs, ys, div_limit, record, rec_t, rec_x, rec_y, rec_vx, rec_vy,
+                rec_ax, rec_ay):
+    """Advance from ``state[0]`` (time) to ``t_end`` with step ``dt_base``, halved whenever it exceeds
+    ``safety × stable limit`` (so that ``t_end`` is hit exactly). ``state`` = [t, dt_prev, n_halvings,
+    min_dtcrit]; velocities are the half-step ones. Records every step if ``record``.
+
+    Returns ``(status, n_steps, n_recorded)``.
+    """
+    n = x.size - 1
+    mass = prm[1]
+    fx = np.empty(n + 1)
+    fy = np.empty(n + 1)
+    work = np.zeros((5, n + 1))
+    endp = np.empty(4)
+    lcollapse = 0.05 * prm[0]
+    t = state[0]
+    dt_prev = state[1]
+    dt = dt_base
+    steps = 0
+    nrec = 0
+    cap = rec_t.size
+    remaining = int(round((t_end - t) / dt))
+    while remaining > 0:
+        dtc, lmin = forces(x, y, vx, vy, fx, fy, prm, True, work)
+        if lmin < lcollapse:
+            state[0] = t
+            return COLLAPSED, steps, nrec
+        if dtc < state[3]:
+            state[3] = dtc
+        if forced:
+            if dt > dtc and not allow_unstable:
+                state[0] = t
+                state[1] = dt_prev
+                return UNSTABLE_FORCED, steps, nrec
+        else:
+            while dt > safety * dtc:
+                dt *= 0.5
+                remaining *= 2
+                state[2] += 1
+                if dt < dt_base / 1024.0:
+                    state[0] = t
+                    return TOO_MANY_STEPS, steps, nrec
+        # synchronised velocity and acceleration at t for the record
+        dth = 0.5 * (dt_prev + dt)
+        if record:
+            if nrec >= cap:
+                state[0] = t
+                return TOO_MANY_STEPS, steps, nrec
+            rec_t[nrec] = t
+            for i in range(1, n):
+                ax = fx[i] / mass
+                ay = fy[i] / mass
+                rec_x[nrec, i] = x[i]
+                rec_y[nrec, i] = y[i]
+                rec_ax[nrec, i] = ax
+                rec_ay[nrec, i] = ay
+                rec_vx[nrec, i] = vx[i] + 0.5 * dt_prev * ax
+                rec_vy[nrec, i] = vy[i] + 0.5 * dt_prev * ay
+            rec_x[nrec, 0] = x[0]
+            rec_y[nrec, 0] = y[0]
+            rec_x[nrec, n] = x[n]
+            rec_y[nrec, n] = y[n]
+            nrec += 1
+        t_new = t + dt
+        end_positions(t_new, mode, omega, fcoef, pc_t, pc_c, ramp_T, span, endp)
+        dev = 0.0
+        for i in range(1, n):
+            vx[i] += fx[i] / mass * dth
+            vy[i] += fy[i] / mass * dth
+            x[i] += dt * vx[i]
+            y[i] += dt * vy[i]
+            d = abs(x[i] - xs[i]) + abs(y[i] - ys[i])
+            if d > dev:
+                dev = d
+        vx[0] = (endp[0] - x[0]) / dt
+        vy[0] = (endp[1] - y[0]) / dt
+        vx[n] = (endp[2] - x[n]) / dt
+        vy[n] = (endp[3] - y[n]) / dt
+        x[0] = endp[0]
+        y[0] = endp[1]
+        x[n] = endp[2]
+        y[n] = endp[3]
+        steps += 1
+        remaining -= 1
+        dt_prev = dt
+        t = t_new
+        if not (dev == dev) or dev > 1e300:
+            state[0] = t
+            return NONFINITE, steps, nrec
+        if dev > div_limit:
+            state[0] = t
+            return DIVERGED, steps, nrec
+    state[0] = t_end
+    state[1] = dt_prev
+    return OK, steps, nrec
+
+
+@njit
+def relax(x, y, prm, max_steps, tol_force, safety):
+    """Static equilibrium with fixed ends by dynamic relaxation with kinetic damping.
+
+    Returns ``(steps, max_residual_force)``; ``x, y`` are updated in place.
+    """
+    n = x.size - 1
+    mass = prm[1]
+    vx = np.zeros(n + 1)
+    vy = np.zeros(n + 1)
+    zx = np.zeros(n + 1)
+    fx = np.empty(n + 1)
+    fy = np.empty(n + 1)
+    work = np.zeros((5, n + 1))
+    ke_prev = 0.0
+    res = 0.0
+    for step in range(max_steps):
+        dtc, _ = forces(x, y, zx, zx, fx, fy, prm, True, work)
+        dt = safety * dtc
+        res = 0.0
+        ke = 0.0
+        for i in range(1, n):
+            r = abs(fx[i]) + abs(fy[i])
+            if r > res:
+                res = r
+            vx[i] += dt * fx[i] / mass
+            vy[i] += dt * fy[i] / mass
+            ke += vx[i] * vx[i] + vy[i] * vy[i]
+        if res < tol_force:
+            return step, res
+        if ke < ke_prev:
+            for i in range(1, n):
+                vx[i] = 0.0
+                vy[i] = 0.0
+            ke = 0.0
+        else:
+            for i in range(1, n):
+                x[i] += dt * vx[i]
+                y[i] += dt * vy[i]
+        ke_prev = ke
+    return max_steps, res

@@ -1,0 +1,189 @@
+"""Outputs of a panel simulation: envelopes over the recorded steady cycles, distributions, summary."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+from scipy.signal import butter, sosfiltfilt
+
+from flipflow_opt.panel.spec import G0, PanelSpec
+
+SUMMARY_KEYS = ("max_deflection_m", "max_displacement_m", "max_velocity_m_s", "max_acceleration_g",
+                "max_acceleration_raw_g", "max_stress_pa", "mid_stress_pa", "edge_stress_pa", "stress_range_pa")
+
+
+@dataclass(frozen=True)
+class PanelResult:
+    """Result of :func:`simulate_panel`.
+
+    ``status`` is ``"ok"`` or ``"failed: <cause>"`` (then ``summary`` values are None and the tables
+    empty). ``converged`` is False when the cycle cap was hit without a periodic steady state (the
+    numbers then describe the last two periods and must be treated with care).
+
+    Attributes
+    ----------
+    summary : dict
+        ``max_deflection_m`` (normal to the chord between the ends, static sag included),
+        ``max_displacement_m`` (from the static loaded shape), ``max_velocity_m_s``,
+        ``max_acceleration_g`` (after the low-pass filter), ``max_acceleration_raw_g``,
+        ``max_stress_pa`` (von Mises at the surfaces incl. bending), ``mid_stress_pa`` (centre element),
+        ``edge_stress_pa`` (elements at the clamps), ``stress_range_pa`` (largest range over a cycle of the
+        axial surface stress), plus ``converged, period_multiple, steps, cycles, wall_time_s``.
+    nodes : pandas.DataFrame
+        Per node along the mid-section: ``s_m`` (reference arc length), static shape, and envelopes
+        ``max_deflection_m, max_displacement_m, max_velocity_m_s, max_acceleration_m_s2,
+        max_acceleration_g, max_acceleration_raw_g`` (paper Figs 11–12 a, b).
+    elements : pandas.DataFrame
+        Per element: ``s_mid_m``, ``max_stress_pa``, ``min_axial_stress_pa``, ``max_axial_stress_pa``,
+        ``stress_range_pa`` (Figs 11–12 c).
+    """
+
+    status: str
+    converged: bool
+    period_multiple: int | None
+    summary: dict
+    nodes: pd.DataFrame = field(repr=False)
+    elements: pd.DataFrame = field(repr=False)
+    steps: int = 0
+    cycles: int = 0
+    wall_time_s: float = 0.0
+    dt_s: float | None = None
+    info: dict = field(default_factory=dict, repr=False)
+    history: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        """True unless the run failed."""
+        return self.status == "ok"
+
+
+def failed_result(spec: PanelSpec, cause: str, *, steps: int, cycles: int, wall_time_s: float) -> PanelResult:
+    """A failed run: the cause, no numbers."""
+    summary = {k: None for k in SUMMARY_KEYS}
+    summary.update(converged=False, period_multiple=None, steps=steps, cycles=cycles, wall_time_s=wall_time_s)
+    return PanelResult(status=f"failed: {cause}", converged=False, period_multiple=None, summary=summary,
+                       nodes=pd.DataFrame(), elements=pd.DataFrame(), steps=steps, cycles=cycles,
+                       wall_time_s=wall_time_s)
+
+
+def _ramp(t, ramp_T):
+    r = np.ones_like(t)
+    rd = np.zeros_like(t)
+    rdd = np.zeros_like(t)
+    if ramp_T > 0:
+        on = t < ramp_T
+        a = math.pi / ramp_T
+        r[on] = 0.5 * (1 - np.cos(a * t[on]))
+        rd[on] = 0.5 * a * np.sin(a * t[on])
+        rdd[on] = 0.5 * a * a * np.cos(a * t[on])
+    return r, rd, rdd
+
+
+def end_kinematics(motion, t, ramp_T):
+    """Velocity and acceleration of the four end channels with the run-in ramp, shape ``(n, 4)``."""
+    u, v, a = motion.evaluate(t)
+    r, rd, rdd = (q[:, None] for q in _ramp(np.asarray(t, float), ramp_T))
+    return r * v + rd * u, r * a + 2 * rd * v + rdd * u
+
+
+def _periodic_lowpass(sig, fs, cutoff, order):
+    """Zero-phase Butterworth low-pass of a periodic record (tiled three times, middle kept)."""
+    if cutoff >= 0.5 * fs:
+        return sig.copy()
+    sos = butter(order, cutoff, fs=fs, output="sos")
+    n = sig.shape[0]
+    tiled = np.concatenate([sig, sig, sig], axis=0)
+    return sosfiltfilt(sos, tiled, axis=0)[n: 2 * n]
+
+
+def surface_stresses(spec: PanelSpec, x, y):
+    """Von Mises and axial Cauchy stress [Pa] at both surfaces of every element, shapes
+    ``(..., n_elements, 4)`` (two surfaces × the element's two end nodes), for positions ``(..., n+1)``."""
+    mat = spec.material
+    n = spec.n_elements
+    l0 = spec.reference_length_m / n
+    dx = np.diff(x, axis=-1)
+    dy = np.diff(y, axis=-1)
+    lam = np.hypot(dx, dy) / l0
+    phi = np.arctan2(dy, dx)
+    zeros = np.zeros(phi.shape[:-1] + (1,))
+    ext = np.concatenate([zeros, phi, zeros], axis=-1)  # clamp directions 0 at both ends
+    theta = np.angle(np.exp(1j * np.diff(ext, axis=-1)))  # (…, n+1), wrapped
+    ell = np.full(n + 1, l0)
+    ell[[0, -1]] = 0.5 * l0
+    kappa = theta / ell if spec.bending else np.zeros_like(theta)
+    h = 0.5 * spec.thickness_m
+    cols = []
+    for kap in (kappa[..., :-1], kappa[..., 1:]):
+        for z in (h, -h):
+            cols.append(lam - z * kap)
+    lam_s = np.stack(cols, axis=-1)
+    s1, _ = mat.cauchy_stress(lam_s)
+    return mat.von_mises(lam_s), s1
+
+
+def build_result(spec, motion, settings, xs, ys, rec, nrec, t_start, duration, period, *, converged, period_multiple,
+                 steps, cycles, wall_time_s, dt_s, n_halvings, min_stable_dt_s, static_residual, static_steps,
+                 stable_dt_static_s) -> PanelResult:
+    """Envelopes and summary from the recorded steps."""
+    rt, rx, ry, rvx, rvy, rax, ray = (r[:nrec] for r in rec)
+    n = spec.n_elements
+    ramp_T = settings.ramp_cycles * period
+    ve, ae = end_kinematics(motion, rt, ramp_T)
+    rvx[:, 0], rvy[:, 0], rvx[:, n], rvy[:, n] = ve[:, 0], ve[:, 1], ve[:, 2], ve[:, 3]
+    rax[:, 0], ray[:, 0], rax[:, n], ray[:, n] = ae[:, 0], ae[:, 1], ae[:, 2], ae[:, 3]
+    # deflection normal to the chord between the ends
+    cx, cy = rx[:, n] - rx[:, 0], ry[:, n] - ry[:, 0]
+    cl = np.hypot(cx, cy)
+    defl = (cx[:, None] * (ry - ry[:, :1]) - cy[:, None] * (rx - rx[:, :1])) / cl[:, None]
+    disp = np.hypot(rx - xs, ry - ys)
+    vel = np.hypot(rvx, rvy)
+    acc_raw = np.hypot(rax, ray)
+    # uniform resampling (steps may have been halved) and zero-phase low-pass
+    n_u = max(int(round(duration / dt_s)), 8)
+    tu = t_start + np.arange(n_u) * (duration / n_u)
+    axu = np.column_stack([np.interp(tu, rt, rax[:, i]) for i in range(n + 1)])
+    ayu = np.column_stack([np.interp(tu, rt, ray[:, i]) for i in range(n + 1)])
+    fs = n_u / duration
+    acc_f = np.hypot(_periodic_lowpass(axu, fs, settings.filter_hz, settings.filter_order),
+                     _periodic_lowpass(ayu, fs, settings.filter_hz, settings.filter_order))
+    vm, s1 = surface_stresses(spec, rx, ry)
+    vm_el = vm.max(axis=(0, 2))
+    s1_max = s1.max(axis=(0, 2))
+    s1_min = s1.min(axis=(0, 2))
+    srange = (s1.max(axis=0) - s1.min(axis=0)).max(axis=-1)
+    l0 = spec.reference_length_m / n
+    s = np.arange(n + 1) * l0
+    nodes = pd.DataFrame({
+        "s_m": s, "x_static_m": xs, "y_static_m": ys,
+        "max_deflection_m": np.abs(defl).max(axis=0), "max_displacement_m": disp.max(axis=0),
+        "max_velocity_m_s": vel.max(axis=0), "max_acceleration_m_s2": acc_f.max(axis=0),
+        "max_acceleration_g": acc_f.max(axis=0) / G0, "max_acceleration_raw_g": acc_raw.max(axis=0) / G0,
+    })
+    elements = pd.DataFrame({"s_mid_m": 0.5 * (s[:-1] + s[1:]), "max_stress_pa": vm_el,
+                             "min_axial_stress_pa": s1_min, "max_axial_stress_pa": s1_max, "stress_range_pa": srange})
+    mid = [n // 2] if n % 2 else [n // 2 - 1, n // 2]
+    summary = {
+        "max_deflection_m": float(nodes["max_deflection_m"].max()),
+        "max_displacement_m": float(nodes["max_displacement_m"].max()),
+        "max_velocity_m_s": float(nodes["max_velocity_m_s"].max()),
+        "max_acceleration_g": float(nodes["max_acceleration_g"].max()),
+        "max_acceleration_raw_g": float(nodes["max_acceleration_raw_g"].max()),
+        "max_stress_pa": float(vm_el.max()),
+        "mid_stress_pa": float(np.mean(vm_el[mid])),
+        "edge_stress_pa": float(max(vm_el[0], vm_el[-1])),
+        "stress_range_pa": float(srange.max()),
+        "converged": bool(converged), "period_multiple": period_multiple, "steps": int(steps), "cycles": int(cycles),
+        "wall_time_s": float(wall_time_s),
+    }
+    info = {"dt_s": dt_s, "n_halvings": n_halvings, "min_stable_dt_s": min_stable_dt_s,
+            "stable_dt_static_s": stable_dt_static_s, "static_residual": static_residual,
+            "static_steps": static_steps, "recorded_steps": int(nrec), "recorded_duration_s": duration,
+            "node_steps": int(steps) * (n + 1)}
+    history = {"t_s": rt.copy(), "x_m": rx.copy(), "y_m": ry.copy()}
+    return PanelResult(status="ok", converged=bool(converged), period_multiple=period_multiple, summary=summary,
+                       nodes=nodes, elements=elements, steps=int(steps), cycles=int(cycles),
+                       wall_time_s=float(wall_time_s), dt_s=dt_s, info=info, history=history)

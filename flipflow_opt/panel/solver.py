@@ -1,0 +1,263 @@
+"""Explicit central-difference solver of the panel strip, run to periodic steady state.
+
+Sequence: static loaded equilibrium (dynamic relaxation with kinetic damping, ends at rest), run-in
+from it with the end motion ramped in over ``ramp_cycles`` (``½(1 − cos πt/T_r)``), periods of the
+excitation until the state at a period boundary repeats the state one period earlier (period multiple 1)
+or two periods earlier (multiple 2) within ``steady_tol`` on ``confirm`` consecutive boundaries, then
+``multiple`` recorded periods for the outputs. The step is ``T/n`` and is halved whenever it exceeds
+``safety`` × the stable limit of the current state (re-estimated every step), so it is never above
+the limit and the period boundaries stay exact.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from flipflow_opt._validation import ParameterError, check_int_range, check_positive, check_range
+from flipflow_opt.panel import kernel
+from flipflow_opt.panel.motion import HarmonicEndMotion, SampledEndMotion
+from flipflow_opt.panel.result import PanelResult, build_result, failed_result
+from flipflow_opt.panel.spec import PanelSpec
+
+
+@dataclass(frozen=True)
+class SolverSettings:
+    """Settings of :func:`simulate_panel`.
+
+    Parameters
+    ----------
+    dt_s : float, optional
+        Forced time step [s]; rounded so that a period holds a whole number of steps. A step above the
+        stable limit is an error unless ``allow_unstable`` (for tests).
+    allow_unstable : bool
+        Accept a forced step above the stable limit.
+    safety : float
+        Fraction of the stable limit the automatic step may reach (0.9).
+    ramp_cycles : float
+        Run-in ramp length in excitation periods (3).
+    min_cycles, max_cycles : int
+        Periods before steady-state checks may succeed, and the cap (hitting it unsettled sets
+        ``converged = False``; the last two periods are then recorded).
+    steady_tol : float
+        Relative tolerance of the periodicity check on positions and velocities (1e-4).
+    confirm : int
+        Consecutive period boundaries that must pass the check (2).
+    n_cycles : int, optional
+        Run exactly this many periods (no steady-state detection; the last one is recorded).
+    filter_hz, filter_order : float, int
+        Zero-phase Butterworth low-pass of the accelerations before their peaks are taken (400 Hz, 4th
+        order: the rig sampled at 1 kHz).
+    static_tol : float
+        Residual force of the static solution relative to the load on one element (1e-9).
+    divergence_span_factor : float
+        A displacement from the static shape beyond this × span counts as diverged (5).
+    """
+
+    dt_s: float | None = None
+    allow_unstable: bool = False
+    safety: float = 0.9
+    ramp_cycles: float = 3.0
+    min_cycles: int = 6
+    max_cycles: int = 200
+    steady_tol: float = 1e-4
+    confirm: int = 2
+    n_cycles: int | None = None
+    filter_hz: float = 400.0
+    filter_order: int = 4
+    static_tol: float = 1e-9
+    static_max_steps: int = 5_000_000
+    divergence_span_factor: float = 5.0
+
+    def __post_init__(self):
+        if self.dt_s is not None:
+            check_positive("dt_s", self.dt_s)
+        check_range("safety", self.safety, 0.0, 1.0, low_open=True)
+        check_range("ramp_cycles", self.ramp_cycles, 0.0, 1000.0)
+        check_int_range("min_cycles", self.min_cycles, 1, 100_000)
+        check_int_range("max_cycles", self.max_cycles, 3, 100_000)
+        check_positive("steady_tol", self.steady_tol)
+        check_int_range("confirm", self.confirm, 1, 100)
+        if self.n_cycles is not None:
+            check_int_range("n_cycles", self.n_cycles, 1, 100_000)
+        check_positive("filter_hz", self.filter_hz)
+        check_int_range("filter_order", self.filter_order, 1, 12)
+        check_positive("static_tol", self.static_tol)
+        check_positive("divergence_span_factor", self.divergence_span_factor)
+
+
+def kernel_parameters(spec: PanelSpec) -> np.ndarray:
+    """Parameter vector ``prm`` of the compiled kernel."""
+    m = spec.material
+    n = spec.n_elements
+    l0 = spec.reference_length_m / n
+    w_ref = 2 * math.pi * spec.damping_ref_hz
+    inc = math.radians(spec.incline_deg)
+    g = spec.gravity_m_s2
+    return np.array([
+        l0, spec.mass_per_area * l0, spec.bending_stiffness, spec.loss_factor / w_ref,
+        2.0 * spec.carrier_damping_ratio * w_ref, m.C10, m.C01, m.state_code, spec.thickness_m,
+        m.initial_modulus, spec.pressure_pa, -g * math.sin(inc), -g * math.cos(inc), 0.0, 0.0,
+    ])
+
+
+def initial_guess(spec: PanelSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Node positions of a parabolic sag whose length is the reference length (slack), or straight."""
+    n = spec.n_elements
+    xi = np.linspace(0.0, 1.0, n + 1)
+    x = spec.span_m * xi
+    f = math.sqrt(3.0 * spec.span_m * spec.slack_m / 8.0) if spec.slack_m > 0 else 1e-3 * spec.span_m
+    return x, -4.0 * f * xi * (1.0 - xi)
+
+
+def static_equilibrium(spec: PanelSpec, settings: SolverSettings = SolverSettings()):
+    """Static loaded equilibrium ``(x, y, residual, steps)`` with both ends at rest."""
+    prm = kernel_parameters(spec)
+    x, y = initial_guess(spec)
+    scale = spec.pressure_pa * prm[0] + prm[1] * spec.gravity_m_s2 + spec.material.initial_modulus * spec.thickness_m * 1e-9
+    steps, res = kernel.relax(x, y, prm, settings.static_max_steps, settings.static_tol * scale, 0.9)
+    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)):
+        raise FloatingPointError("static equilibrium: non-finite positions")
+    return x, y, res / scale, steps
+
+
+def stable_step(spec: PanelSpec, x, y, vx=None, vy=None) -> float:
+    """Stable central-difference step [s] of a state (Gershgorin bound, see :mod:`kernel`)."""
+    prm = kernel_parameters(spec)
+    n = x.size
+    z = np.zeros(n)
+    vx = z if vx is None else np.asarray(vx, float)
+    vy = z if vy is None else np.asarray(vy, float)
+    return kernel.forces(np.asarray(x, float), np.asarray(y, float), vx, vy, np.empty(n), np.empty(n), prm, True,
+                         kernel.work_buffers(n))[0]
+
+
+def _motion_arrays(motion):
+    empty_t = np.zeros(2)
+    empty_c = np.zeros((4, 1, 4))
+    if isinstance(motion, SampledEndMotion) and motion.period_s is not None:
+        motion = motion.to_harmonic()
+    if isinstance(motion, HarmonicEndMotion):
+        c = motion.coefficients()
+        fcoef = np.stack([c.real, c.imag], axis=-1)
+        return 0, 2 * math.pi * motion.freq_hz, fcoef, empty_t, empty_c, motion.period_s, motion
+    if isinstance(motion, SampledEndMotion):
+        s = motion.spline()
+        return 1, 0.0, np.zeros((1, 4, 2)), np.asarray(s.x, float), np.ascontiguousarray(s.c), None, motion
+    raise ParameterError("end_motion", motion, "a HarmonicEndMotion or SampledEndMotion")
+
+
+def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = SolverSettings(), *,
+                   period_s: float | None = None) -> PanelResult:
+    """Simulate the panel strip driven by ``end_motion`` to its periodic steady state.
+
+    Parameters
+    ----------
+    spec : PanelSpec
+    end_motion : HarmonicEndMotion or SampledEndMotion
+        Prescribed motion of the two ends (periodic, or a non-periodic sampled series).
+    settings : SolverSettings
+    period_s : float, optional
+        Period of the steady-state checks for a non-periodic sampled motion (default: none, and the
+        motion's duration is run once and recorded).
+
+    Returns
+    -------
+    PanelResult
+        Envelopes, distributions and summary (item 4 of the panel issue); a failed run has
+        ``status = "failed: <cause>"`` and no numbers.
+    """
+    if not isinstance(spec, PanelSpec):
+        raise ParameterError("spec", spec, "a PanelSpec")
+    if not isinstance(settings, SolverSettings):
+        raise ParameterError("settings", settings, "a SolverSettings")
+    t_wall = time.perf_counter()
+    mode, omega, fcoef, pc_t, pc_c, period, motion = _motion_arrays(end_motion)
+    if period is None:
+        period = period_s if period_s is not None else float(pc_t[-1] - pc_t[0])
+        check_positive("period_s", period)
+    prm = kernel_parameters(spec)
+    xs, ys, res, static_steps = static_equilibrium(spec, settings)
+    dtc0 = stable_step(spec, xs, ys)
+    if settings.dt_s is not None:
+        n_per = max(1, int(round(period / settings.dt_s)))
+        if period / n_per > dtc0 and not settings.allow_unstable:
+            raise ParameterError("dt_s", settings.dt_s, f"<= the stable limit {dtc0:.4g} s of the static state "
+                                 "(or set allow_unstable=True)")
+    else:
+        n_per = int(math.ceil(period / (0.8 * settings.safety * dtc0)))
+    dt = period / n_per
+    x, y = xs.copy(), ys.copy()
+    vx, vy = np.zeros_like(x), np.zeros_like(x)
+    state = np.array([0.0, 0.0, 0.0, np.inf])
+    ramp_T = settings.ramp_cycles * period
+    div_limit = settings.divergence_span_factor * spec.span_m
+    dummy1 = np.zeros(1)
+    dummy2 = np.zeros((1, 1))
+    snaps = []
+    passes = {1: 0, 2: 0}
+    converged, multiple, steps, k = False, None, 0, 0
+    fixed = settings.n_cycles
+    cap_cycles = fixed if fixed is not None else settings.max_cycles
+    common = (prm, mode, omega, fcoef, pc_t, pc_c, ramp_T, spec.span_m, settings.safety, settings.dt_s is not None,
+              settings.allow_unstable, xs, ys, div_limit)
+
+    def fail(code):
+        return failed_result(spec, f"{kernel.STATUS_TEXT[code]} at t = {state[0]:.6g} s (cycle {k})", steps=steps,
+                             cycles=k, wall_time_s=time.perf_counter() - t_wall)
+
+    n_record = 1
+    while True:
+        remaining_cap = cap_cycles - k
+        if fixed is not None and remaining_cap <= 1:
+            break
+        if fixed is None and (converged or remaining_cap <= 2):
+            n_record = multiple if converged else 2
+            break
+        k += 1
+        code, ns, _ = kernel.run_segment(x, y, vx, vy, state, k * period, dt, *common, False, dummy1, dummy2,
+                                         dummy2, dummy2, dummy2, dummy2, dummy2)
+        steps += ns
+        if code != kernel.OK:
+            return fail(code)
+        dt = period / int(round(period / (state[1] if state[1] > 0 else dt)))
+        if fixed is not None:
+            continue
+        snap = np.concatenate([x, y, vx * period, vy * period])
+        snaps.append(snap)
+        if k * period <= ramp_T + period or k < settings.min_cycles:
+            continue
+        scale = max(np.max(np.abs(snap[: 2 * x.size] - np.concatenate([xs, ys]))), 1e-12)
+        scale_v = max(np.max(np.abs(snap[2 * x.size:])), 1e-12)
+        for m in (1, 2):
+            if len(snaps) > m:
+                d = snap - snaps[-1 - m]
+                err = max(np.max(np.abs(d[: 2 * x.size])) / scale, np.max(np.abs(d[2 * x.size:])) / scale_v)
+                passes[m] = passes[m] + 1 if err < settings.steady_tol else 0
+        for m in (1, 2):
+            if passes[m] >= settings.confirm:
+                converged, multiple = True, m
+                break
+        if len(snaps) > 3:
+            snaps.pop(0)
+    # recorded periods
+    n_base = int(round(period / dt))
+    cap = n_base * 64 * n_record + 8
+    nn = x.size
+    rec = [np.zeros(cap)] + [np.zeros((cap, nn)) for _ in range(6)]
+    t_start = state[0]
+    code, ns, nrec = kernel.run_segment(x, y, vx, vy, state, t_start + n_record * period, dt, *common, True, *rec)
+    steps += ns
+    k += n_record
+    if code != kernel.OK:
+        return fail(code)
+    if fixed is not None:
+        converged, multiple = False, None
+    return build_result(spec, motion, settings, xs, ys, rec, nrec, t_start, n_record * period, period,
+                        converged=converged, period_multiple=multiple, steps=steps, cycles=k,
+                        wall_time_s=time.perf_counter() - t_wall, dt_s=dt, n_halvings=int(state[2]),
+                        min_stable_dt_s=float(state[3]), static_residual=res, static_steps=static_steps,
+                        stable_dt_static_s=dtc0)

@@ -1,0 +1,115 @@
+"""Panel parameters (Tang 2020, sect. II.B; the paper gives no panel geometry or damping)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from flipflow_opt._validation import ParameterError, check_int_range, check_nonnegative, check_positive, check_range
+from flipflow_opt.panel.material import MooneyRivlin
+
+G0 = 9.80665  # [m/s²]
+
+
+def pressure_from_capacity(capacity_t_h: float, screen_area_m2: float, residence_s: float,
+                           collision_acceleration_m_s2: float = 0.0, g_m_s2: float = G0) -> float:
+    """Normal pressure ``P = m(g + a)/A`` [Pa] of eq (27) from a feed rate.
+
+    ``m`` [kg] is the material on the screen: ``capacity_t_h`` [t/h] × ``residence_s`` [s] on the screen
+    area ``screen_area_m2`` [m²]; ``a`` is the collision acceleration between particles and panel [m/s²].
+    The paper's 425.78 Pa at 18 t/h does not state its residence time or area.
+    """
+    check_positive("capacity_t_h", capacity_t_h)
+    check_positive("screen_area_m2", screen_area_m2)
+    check_positive("residence_s", residence_s)
+    check_nonnegative("collision_acceleration_m_s2", collision_acceleration_m_s2)
+    mass = capacity_t_h * 1000.0 / 3600.0 * residence_s
+    return mass * (g_m_s2 + collision_acceleration_m_s2) / screen_area_m2
+
+
+@dataclass(frozen=True)
+class PanelSpec:
+    """Screen panel strip between the fixed-frame and the floating-frame beam.
+
+    The model is the panel's mid-section, per unit width: a planar, geometrically nonlinear strip
+    (membrane + bending) whose stress-free reference is straight with length ``span_m + slack_m``; its
+    ends are clamped (horizontal tangent) to the beams, which are ``span_m`` apart at rest.
+
+    Parameters (defaults are this project's assumptions; the paper gives none of them)
+    ----------
+    span_m : float
+        Clear distance between the two beams at rest [m] (0.30).
+    width_m : float
+        Panel width across the screen [m] (0.84, the screen's width in Table 2); enters only totals.
+    thickness_m : float
+        Panel thickness [m] (0.006).
+    slack_m : float
+        Installed length change [m]: > 0 slack (reference longer than the span), < 0 pre-stretch (0.005).
+    n_elements : int
+        Number of elements of the strip (60).
+    material : MooneyRivlin
+        Table 1 polyurethane.
+    pressure_pa : float
+        Normal (follower) pressure of the material on the panel, eq (27) [Pa] (425.78 at 18 t/h).
+    gravity_m_s2 : float
+        Gravity for the self-weight [m/s²] (0 switches it off).
+    incline_deg : float
+        Screen inclination [deg]: gravity is rotated by this angle in the strip's plane (0).
+    loss_factor : float
+        Material (Kelvin–Voigt) loss factor η of the polyurethane at ``damping_ref_hz``: membrane and
+        bending stresses get a viscous part ``(η/ω_ref)·rate`` (0.05).
+    carrier_damping_ratio : float
+        Damping ratio at ``damping_ref_hz`` of a mass-proportional damping of the motion relative to
+        the straight line between the moving ends (air and joint losses) (0.02).
+    damping_ref_hz : float
+        Reference frequency of both damping parameters [Hz] (13).
+    bending : bool
+        Include the bending stiffness ``D = E0·t³/12`` (True); False gives a pure membrane (tests).
+    """
+
+    span_m: float = 0.30
+    width_m: float = 0.84
+    thickness_m: float = 0.006
+    slack_m: float = 0.005
+    n_elements: int = 60
+    material: MooneyRivlin = field(default_factory=MooneyRivlin)
+    pressure_pa: float = 425.78
+    gravity_m_s2: float = G0
+    incline_deg: float = 0.0
+    loss_factor: float = 0.05
+    carrier_damping_ratio: float = 0.02
+    damping_ref_hz: float = 13.0
+    bending: bool = True
+
+    def __post_init__(self):
+        check_positive("span_m", self.span_m)
+        check_positive("width_m", self.width_m)
+        check_positive("thickness_m", self.thickness_m)
+        check_range("slack_m", self.slack_m, -0.5 * self.span_m, 2.0 * self.span_m)
+        if self.span_m + self.slack_m <= 0:
+            raise ParameterError("slack_m", self.slack_m, f"> −span_m (span_m + slack_m must be > 0)")
+        check_int_range("n_elements", self.n_elements, 4, 2000)
+        if not isinstance(self.material, MooneyRivlin):
+            raise ParameterError("material", self.material, "a MooneyRivlin")
+        check_nonnegative("pressure_pa", self.pressure_pa)
+        check_nonnegative("gravity_m_s2", self.gravity_m_s2)
+        check_range("incline_deg", self.incline_deg, -89.0, 89.0)
+        check_nonnegative("loss_factor", self.loss_factor)
+        check_nonnegative("carrier_damping_ratio", self.carrier_damping_ratio)
+        check_positive("damping_ref_hz", self.damping_ref_hz)
+        if not isinstance(self.bending, bool):
+            raise ParameterError("bending", self.bending, "True or False")
+
+    @property
+    def reference_length_m(self) -> float:
+        """Stress-free length ``span + slack`` [m]."""
+        return self.span_m + self.slack_m
+
+    @property
+    def mass_per_area(self) -> float:
+        """Panel mass per unit area ``ρ·t`` [kg/m²]."""
+        return self.material.rho * self.thickness_m
+
+    @property
+    def bending_stiffness(self) -> float:
+        """Bending stiffness per unit width ``E0·t³/12`` [N·m] (0 without bending)."""
+        return self.material.initial_modulus * self.thickness_m**3 / 12.0 if self.bending else 0.0
