@@ -8,8 +8,16 @@ beams and following prescribed motions; explicit central differences to periodic
 from flipflow_opt.panel.material import MooneyRivlin
 from flipflow_opt.panel.motion import HarmonicEndMotion, SampledEndMotion
 from flipflow_opt.panel.result import PanelResult
-from flipflow_opt.panel.solver import SolverSettings, simulate_panel, stable_step, static_equilibrium
+from flipflow_opt.panel.energy import strip_energy
+from flipflow_opt.panel.solver import (
+    SolverSettings,
+    integrate_from_state,
+    simulate_panel,
+    stable_step,
+    static_equilibrium,
+)
 from flipflow_opt.panel.spec import PanelSpec, pressure_from_capacity
 
 __all__ = ["HarmonicEndMotion", "MooneyRivlin", "PanelResult", "PanelSpec", "SampledEndMotion", "SolverSettings",
+           "integrate_from_state", "strip_energy",
            "pressure_from_capacity", "simulate_panel", "stable_step", "static_equilibrium"]

@@ -43,7 +43,7 @@ STATUS_TEXT = {
     DIVERGED: "diverged (displacement beyond the divergence limit)",
     COLLAPSED: "element collapsed (stretch below 0.05)",
     UNSTABLE_FORCED: "forced time step above the stable limit",
-    TOO_MANY_STEPS: "time step fell too far below the base step (record capacity exceeded)",
+    TOO_MANY_STEPS: "time step fell below 1/1024 of the base step, or the record capacity was exceeded",
 }
 
 
@@ -220,11 +220,15 @@ def end_positions(t, mode, omega, fcoef, pc_t, pc_c, ramp_T, span, out):
 
 @njit
 def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc_t, pc_c, ramp_T, span,
-                safety, forced, allow_unstable, xs, ys, div_limit, record, rec_t, rec_x, rec_y, rec_vx, rec_vy,
-                rec_ax, rec_ay):
+                safety, forced, allow_unstable, xs, ys, div_limit, record, rec_dt, rec_t, rec_x, rec_y, rec_vx,
+                rec_vy, rec_ax, rec_ay, peak_a, peak_v):
     """Advance from ``state[0]`` (time) to ``t_end`` with step ``dt_base``, halved whenever it exceeds
     ``safety × stable limit`` (so that ``t_end`` is hit exactly). ``state`` = [t, dt_prev, n_halvings,
-    min_dtcrit]; velocities are the half-step ones. Records every step if ``record``.
+    min_dtcrit]; velocities are the half-step ones.
+
+    With ``record``, the state is sampled at the first step at or after every multiple of ``rec_dt``
+    from the segment start, and the per-node peaks of the raw acceleration and velocity magnitudes
+    over every step are accumulated into ``peak_a, peak_v``.
 
     Returns ``(status, n_steps, n_recorded)``.
     """
@@ -241,6 +245,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     steps = 0
     nrec = 0
     cap = rec_t.size
+    t_next_rec = t
     remaining = int(round((t_end - t) / dt))
     while remaining > 0:
         dtc, lmin = forces(x, y, vx, vy, fx, fy, prm, True, work)
@@ -265,24 +270,37 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
         # synchronised velocity and acceleration at t for the record
         dth = 0.5 * (dt_prev + dt)
         if record:
-            if nrec >= cap:
-                state[0] = t
-                return TOO_MANY_STEPS, steps, nrec
-            rec_t[nrec] = t
             for i in range(1, n):
                 ax = fx[i] / mass
                 ay = fy[i] / mass
-                rec_x[nrec, i] = x[i]
-                rec_y[nrec, i] = y[i]
-                rec_ax[nrec, i] = ax
-                rec_ay[nrec, i] = ay
-                rec_vx[nrec, i] = vx[i] + 0.5 * dt_prev * ax
-                rec_vy[nrec, i] = vy[i] + 0.5 * dt_prev * ay
-            rec_x[nrec, 0] = x[0]
-            rec_y[nrec, 0] = y[0]
-            rec_x[nrec, n] = x[n]
-            rec_y[nrec, n] = y[n]
-            nrec += 1
+                a2 = ax * ax + ay * ay
+                if a2 > peak_a[i]:
+                    peak_a[i] = a2
+                svx = vx[i] + 0.5 * dt_prev * ax
+                svy = vy[i] + 0.5 * dt_prev * ay
+                v2 = svx * svx + svy * svy
+                if v2 > peak_v[i]:
+                    peak_v[i] = v2
+            if t >= t_next_rec - 1e-12 * rec_dt:
+                if nrec >= cap:
+                    state[0] = t
+                    return TOO_MANY_STEPS, steps, nrec
+                t_next_rec += rec_dt
+                rec_t[nrec] = t
+                for i in range(1, n):
+                    ax = fx[i] / mass
+                    ay = fy[i] / mass
+                    rec_x[nrec, i] = x[i]
+                    rec_y[nrec, i] = y[i]
+                    rec_ax[nrec, i] = ax
+                    rec_ay[nrec, i] = ay
+                    rec_vx[nrec, i] = vx[i] + 0.5 * dt_prev * ax
+                    rec_vy[nrec, i] = vy[i] + 0.5 * dt_prev * ay
+                rec_x[nrec, 0] = x[0]
+                rec_y[nrec, 0] = y[0]
+                rec_x[nrec, n] = x[n]
+                rec_y[nrec, n] = y[n]
+                nrec += 1
         t_new = t + dt
         end_positions(t_new, mode, omega, fcoef, pc_t, pc_c, ramp_T, span, endp)
         dev = 0.0

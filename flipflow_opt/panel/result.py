@@ -125,7 +125,8 @@ def surface_stresses(spec: PanelSpec, x, y):
     return mat.von_mises(lam_s), s1
 
 
-def build_result(spec, motion, settings, xs, ys, rec, nrec, t_start, duration, period, *, converged, period_multiple,
+def build_result(spec, motion, settings, xs, ys, rec, nrec, peak_a, peak_v, t_start, duration, period, *, converged,
+                 period_multiple,
                  steps, cycles, wall_time_s, dt_s, n_halvings, min_stable_dt_s, static_residual, static_steps,
                  stable_dt_static_s) -> PanelResult:
     """Envelopes and summary from the recorded steps."""
@@ -142,8 +143,13 @@ def build_result(spec, motion, settings, xs, ys, rec, nrec, t_start, duration, p
     disp = np.hypot(rx - xs, ry - ys)
     vel = np.hypot(rvx, rvy)
     acc_raw = np.hypot(rax, ray)
+    # raw peaks over every step for the free nodes, over the samples for the prescribed ends
+    vel_peak = vel.max(axis=0)
+    acc_raw_peak = acc_raw.max(axis=0)
+    vel_peak[1:-1] = np.maximum(vel_peak[1:-1], peak_v[1:-1])
+    acc_raw_peak[1:-1] = np.maximum(acc_raw_peak[1:-1], peak_a[1:-1])
     # uniform resampling (steps may have been halved) and zero-phase low-pass
-    n_u = max(int(round(duration / dt_s)), 8)
+    n_u = max(int(round(duration * settings.record_hz)), rt.size, 8)
     tu = t_start + np.arange(n_u) * (duration / n_u)
     axu = np.column_stack([np.interp(tu, rt, rax[:, i]) for i in range(n + 1)])
     ayu = np.column_stack([np.interp(tu, rt, ray[:, i]) for i in range(n + 1)])
@@ -160,8 +166,8 @@ def build_result(spec, motion, settings, xs, ys, rec, nrec, t_start, duration, p
     nodes = pd.DataFrame({
         "s_m": s, "x_static_m": xs, "y_static_m": ys,
         "max_deflection_m": np.abs(defl).max(axis=0), "max_displacement_m": disp.max(axis=0),
-        "max_velocity_m_s": vel.max(axis=0), "max_acceleration_m_s2": acc_f.max(axis=0),
-        "max_acceleration_g": acc_f.max(axis=0) / G0, "max_acceleration_raw_g": acc_raw.max(axis=0) / G0,
+        "max_velocity_m_s": vel_peak, "max_acceleration_m_s2": acc_f.max(axis=0),
+        "max_acceleration_g": acc_f.max(axis=0) / G0, "max_acceleration_raw_g": acc_raw_peak / G0,
     })
     elements = pd.DataFrame({"s_mid_m": 0.5 * (s[:-1] + s[1:]), "max_stress_pa": vm_el,
                              "min_axial_stress_pa": s1_min, "max_axial_stress_pa": s1_max, "stress_range_pa": srange})

@@ -22,6 +22,7 @@ from flipflow_opt.panel import kernel
 from flipflow_opt.panel.motion import HarmonicEndMotion, SampledEndMotion
 from flipflow_opt.panel.result import PanelResult, build_result, failed_result
 from flipflow_opt.panel.spec import PanelSpec
+from flipflow_opt.panel.static import newton_static
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,9 @@ class SolverSettings:
     filter_hz, filter_order : float, int
         Zero-phase Butterworth low-pass of the accelerations before their peaks are taken (400 Hz, 4th
         order: the rig sampled at 1 kHz).
+    record_hz : float
+        Sampling rate of the recorded cycles [Hz] (20 kHz, ≥ 10× the filter cut-off); the raw peaks of
+        acceleration and velocity are taken over every step regardless.
     static_tol : float
         Residual force of the static solution relative to the load on one element (1e-9).
     divergence_span_factor : float
@@ -68,6 +72,7 @@ class SolverSettings:
     n_cycles: int | None = None
     filter_hz: float = 400.0
     filter_order: int = 4
+    record_hz: float = 20_000.0
     static_tol: float = 1e-9
     static_max_steps: int = 5_000_000
     divergence_span_factor: float = 5.0
@@ -85,6 +90,9 @@ class SolverSettings:
             check_int_range("n_cycles", self.n_cycles, 1, 100_000)
         check_positive("filter_hz", self.filter_hz)
         check_int_range("filter_order", self.filter_order, 1, 12)
+        check_positive("record_hz", self.record_hz)
+        if self.record_hz < 4 * self.filter_hz:
+            raise ParameterError("record_hz", self.record_hz, f">= 4 × filter_hz = {4 * self.filter_hz}")
         check_positive("static_tol", self.static_tol)
         check_positive("divergence_span_factor", self.divergence_span_factor)
 
@@ -117,10 +125,19 @@ def static_equilibrium(spec: PanelSpec, settings: SolverSettings = SolverSetting
     """Static loaded equilibrium ``(x, y, residual, steps)`` with both ends at rest."""
     prm = kernel_parameters(spec)
     x, y = initial_guess(spec)
-    scale = spec.pressure_pa * prm[0] + prm[1] * spec.gravity_m_s2 + spec.material.initial_modulus * spec.thickness_m * 1e-9
-    steps, res = kernel.relax(x, y, prm, settings.static_max_steps, settings.static_tol * scale, 0.9)
-    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)):
-        raise FloatingPointError("static equilibrium: non-finite positions")
+    scale = spec.pressure_pa * prm[0] + prm[1] * spec.gravity_m_s2 + spec.material.initial_modulus * spec.thickness_m * 1e-4
+    tol = settings.static_tol * scale
+    ok, res, steps = newton_static(prm, x, y, tol)
+    if not ok:  # fall back to dynamic relaxation, then polish
+        x, y = initial_guess(spec)
+        relax_steps, _ = kernel.relax(x, y, prm, settings.static_max_steps, 1e-3 * scale, 0.9)
+        ok, res, steps = newton_static(prm, x, y, tol)
+        steps += relax_steps
+        if not ok:
+            relax_steps, res = kernel.relax(x, y, prm, settings.static_max_steps, tol, 0.9)
+            steps += relax_steps
+    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)) or res > tol:
+        raise FloatingPointError(f"static equilibrium not found (residual {res / scale:.3g} of the element load)")
     return x, y, res / scale, steps
 
 
@@ -197,6 +214,7 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     div_limit = settings.divergence_span_factor * spec.span_m
     dummy1 = np.zeros(1)
     dummy2 = np.zeros((1, 1))
+    no_record = (False, 1.0, dummy1, dummy2, dummy2, dummy2, dummy2, dummy2, dummy2, dummy1, dummy1)
     snaps = []
     passes = {1: 0, 2: 0}
     converged, multiple, steps, k = False, None, 0, 0
@@ -218,12 +236,11 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
             n_record = multiple if converged else 2
             break
         k += 1
-        code, ns, _ = kernel.run_segment(x, y, vx, vy, state, k * period, dt, *common, False, dummy1, dummy2,
-                                         dummy2, dummy2, dummy2, dummy2, dummy2)
+        code, ns, _ = kernel.run_segment(x, y, vx, vy, state, k * period, dt, *common, *no_record)
         steps += ns
         if code != kernel.OK:
             return fail(code)
-        dt = period / int(round(period / (state[1] if state[1] > 0 else dt)))
+        dt = period / int(round(period / (state[1] if state[1] > 0 else dt)))  # keeps any halving
         if fixed is not None:
             continue
         snap = np.concatenate([x, y, vx * period, vy * period])
@@ -243,21 +260,76 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
                 break
         if len(snaps) > 3:
             snaps.pop(0)
-    # recorded periods
-    n_base = int(round(period / dt))
-    cap = n_base * 64 * n_record + 8
+    # recorded periods: samples at record_hz (or every step if coarser), raw peaks over every step
+    rec_dt = min(1.0 / settings.record_hz, dt)
+    rec_dt = period / math.ceil(period / rec_dt)
+    cap = int(math.ceil(n_record * period / rec_dt)) + 8
     nn = x.size
     rec = [np.zeros(cap)] + [np.zeros((cap, nn)) for _ in range(6)]
+    peaks = [np.zeros(nn), np.zeros(nn)]
     t_start = state[0]
-    code, ns, nrec = kernel.run_segment(x, y, vx, vy, state, t_start + n_record * period, dt, *common, True, *rec)
+    code, ns, nrec = kernel.run_segment(x, y, vx, vy, state, t_start + n_record * period, dt, *common, True, rec_dt,
+                                        *rec, *peaks)
     steps += ns
     k += n_record
     if code != kernel.OK:
         return fail(code)
     if fixed is not None:
         converged, multiple = False, None
-    return build_result(spec, motion, settings, xs, ys, rec, nrec, t_start, n_record * period, period,
+    return build_result(spec, motion, settings, xs, ys, rec, nrec, np.sqrt(peaks[0]), np.sqrt(peaks[1]), t_start,
+                        n_record * period, period,
                         converged=converged, period_multiple=multiple, steps=steps, cycles=k,
                         wall_time_s=time.perf_counter() - t_wall, dt_s=dt, n_halvings=int(state[2]),
                         min_stable_dt_s=float(state[3]), static_residual=res, static_steps=static_steps,
                         stable_dt_static_s=dtc0)
+
+
+def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *, end_motion=None,
+                         dt_s: float | None = None, allow_unstable: bool = False, safety: float = 0.9,
+                         record_hz: float = 20_000.0):
+    """Integrate the strip from a given state (velocities at t = 0) for ``duration_s`` [s], ends fixed
+    at their initial positions or following ``end_motion`` (no ramp). For verification and studies of
+    free vibration.
+
+    Returns ``(status_text, history)`` with ``history`` = dict of ``t_s``, ``x_m``, ``y_m``, ``vx_m_s``,
+    ``vy_m_s`` sampled at ``record_hz`` (velocities synchronised with positions), ``steps``, ``dt_s``.
+    """
+    check_positive("duration_s", duration_s)
+    check_positive("record_hz", record_hz)
+    x = np.array(x0, dtype=float)
+    y = np.array(y0, dtype=float)
+    n = spec.n_elements
+    if x.shape != (n + 1,) or y.shape != (n + 1,):
+        raise ParameterError("x0", f"array of shape {x.shape}", f"shape ({n + 1},)")
+    prm = kernel_parameters(spec)
+    dtc0 = stable_step(spec, x, y)
+    if dt_s is not None:
+        check_positive("dt_s", dt_s)
+        if dt_s > dtc0 and not allow_unstable:
+            raise ParameterError("dt_s", dt_s, f"<= the stable limit {dtc0:.4g} s (or allow_unstable=True)")
+        dt = dt_s
+    else:
+        dt = 0.8 * safety * dtc0
+    n_steps = max(1, int(math.ceil(duration_s / dt)))
+    dt = duration_s / n_steps
+    if end_motion is None:
+        # fixed ends at their initial positions: a 'sampled' motion of constant offsets
+        t_knots = np.array([0.0, 1.0, 2.0, 3.0]) * max(duration_s, 1.0)
+        off = [x[0], y[0], x[n] - spec.span_m, y[n]]
+        end_motion = SampledEndMotion(t_knots, *(np.full(4, o) for o in off))
+    mode, omega, fcoef, pc_t, pc_c, _, _ = _motion_arrays(end_motion)
+    # half-step velocities from the initial ones: v(-dt/2) ≈ v(0) - a(0)·dt/2 is applied implicitly by
+    # starting with dt_prev = 0 (the first update uses half a step)
+    vx = np.array(vx0, dtype=float)
+    vy = np.array(vy0, dtype=float)
+    state = np.array([0.0, 0.0, 0.0, np.inf])
+    rec_dt = min(1.0 / record_hz, dt)
+    cap = int(math.ceil(duration_s / rec_dt)) + 8
+    rec = [np.zeros(cap)] + [np.zeros((cap, n + 1)) for _ in range(6)]
+    peaks = [np.zeros(n + 1), np.zeros(n + 1)]
+    code, steps, nrec = kernel.run_segment(
+        x, y, vx, vy, state, duration_s, dt, prm, mode, omega, fcoef, pc_t, pc_c, 0.0, spec.span_m, safety,
+        dt_s is not None, allow_unstable, x.copy(), y.copy(), 1e300, True, rec_dt, *rec, *peaks)
+    hist = {"t_s": rec[0][:nrec], "x_m": rec[1][:nrec], "y_m": rec[2][:nrec], "vx_m_s": rec[3][:nrec],
+            "vy_m_s": rec[4][:nrec], "steps": steps, "dt_s": dt}
+    return kernel.STATUS_TEXT[code], hist

@@ -55,11 +55,14 @@ class PanelSpec:
     incline_deg : float
         Screen inclination [deg]: gravity is rotated by this angle in the strip's plane (0).
     loss_factor : float
-        Material (Kelvin–Voigt) loss factor η of the polyurethane at ``damping_ref_hz``: membrane and
-        bending stresses get a viscous part ``(η/ω_ref)·rate`` (0.05).
+        Kelvin–Voigt (stiffness-proportional) part of the material damping: loss factor η at
+        ``damping_ref_hz``; membrane and bending stresses get a viscous part ``E0·(η/ω_ref)·rate``
+        (0.01). It damps the mesh's high-frequency modes (needed for mesh convergence of snapping
+        responses) and lowers the stable step roughly as ``1/(ω_max²·η/ω_ref)``.
     carrier_damping_ratio : float
-        Damping ratio at ``damping_ref_hz`` of a mass-proportional damping of the motion relative to
-        the straight line between the moving ends (air and joint losses) (0.02).
+        Mass-proportional part: damping ratio at ``damping_ref_hz`` of a damping of the motion relative
+        to the straight line between the moving ends (0.05). Together the two form a Rayleigh damping
+        of about 3 % of critical at the panel's first modes (25–40 Hz); the paper gives none.
     damping_ref_hz : float
         Reference frequency of both damping parameters [Hz] (13).
     bending : bool
@@ -75,8 +78,8 @@ class PanelSpec:
     pressure_pa: float = 425.78
     gravity_m_s2: float = G0
     incline_deg: float = 0.0
-    loss_factor: float = 0.05
-    carrier_damping_ratio: float = 0.02
+    loss_factor: float = 0.01
+    carrier_damping_ratio: float = 0.05
     damping_ref_hz: float = 13.0
     bending: bool = True
 
