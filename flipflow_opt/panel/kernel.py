@@ -310,7 +310,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
             x[i] += dt * vx[i]
             y[i] += dt * vy[i]
             d = abs(x[i] - xs[i]) + abs(y[i] - ys[i])
-            if d > dev:
+            if not (d <= dev):  # also takes a NaN
                 dev = d
         vx[0] = (endp[0] - x[0]) / dt
         vy[0] = (endp[1] - y[0]) / dt

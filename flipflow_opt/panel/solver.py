@@ -261,7 +261,7 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
         if len(snaps) > 3:
             snaps.pop(0)
     # recorded periods: samples at record_hz (or every step if coarser), raw peaks over every step
-    rec_dt = min(1.0 / settings.record_hz, dt)
+    rec_dt = max(1.0 / settings.record_hz, dt)
     rec_dt = period / math.ceil(period / rec_dt)
     cap = int(math.ceil(n_record * period / rec_dt)) + 8
     nn = x.size
@@ -323,7 +323,7 @@ def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *
     vx = np.array(vx0, dtype=float)
     vy = np.array(vy0, dtype=float)
     state = np.array([0.0, 0.0, 0.0, np.inf])
-    rec_dt = min(1.0 / record_hz, dt)
+    rec_dt = max(1.0 / record_hz, dt)
     cap = int(math.ceil(duration_s / rec_dt)) + 8
     rec = [np.zeros(cap)] + [np.zeros((cap, n + 1)) for _ in range(6)]
     peaks = [np.zeros(n + 1), np.zeros(n + 1)]
