@@ -82,6 +82,9 @@ def forces_numpy(x, y, vx, vy, prm, want_dt):
         bnd = np.zeros(n + 1)
         bnd[1:] += b
         bnd[:-1] += b
+        bndc = np.zeros(n + 1)  # viscous (Kelvin–Voigt, E0) part of the bound
+        bndc[1:] += 2.0 * E0 * t / l0
+        bndc[:-1] += 2.0 * E0 * t / l0
     if D > 0.0:
         phi = np.arctan2(dy, dx)
         phid = (ex * dvy - ey * dvx) / l
@@ -104,6 +107,7 @@ def forces_numpy(x, y, vx, vy, prm, want_dt):
             bnd += left
             bnd += 8.0 * s
             bnd += right
+            bndc += left + 8.0 * s + right
         g = mom[:-1] - mom[1:]
         gex, gey = g * ex / l, g * ey / l
         fx[1:] += gey
@@ -113,8 +117,11 @@ def forces_numpy(x, y, vx, vy, prm, want_dt):
     lmin = min(1e300, float(l.min()))
     if not want_dt:
         return fx, fy, 0.0, lmin
-    w = math.sqrt(max(0.0, float(bnd[1:n].max())) / mass)
-    zeta = 0.5 * w * tau
+    wmax2 = float(bnd[1:n].max())
+    if not (wmax2 > 0.0):
+        return fx, fy, 0.0, lmin
+    w = math.sqrt(wmax2 / mass)
+    zeta = 0.5 * tau * float(bndc[1:n].max()) / mass / w
     return fx, fy, (2.0 / w) * (math.sqrt(1.0 + zeta * zeta) - zeta), lmin
 
 
@@ -159,6 +166,9 @@ def run_segment_numpy(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fco
         if lmin < lcollapse:
             state[0] = t
             return COLLAPSED, steps, nrec
+        if not (dtc > 0.0):
+            state[0] = t
+            return NONFINITE, steps, nrec
         if dtc < state[3]:
             state[3] = dtc
         if forced:

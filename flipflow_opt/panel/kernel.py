@@ -70,7 +70,7 @@ def _stress(lam, c10, c01, state):
 
 def work_buffers(n_nodes):
     """Scratch arrays of :func:`forces` (allocated once per run, not per step)."""
-    return np.zeros((5, n_nodes))
+    return np.zeros((6, n_nodes))
 
 
 @njit
@@ -98,10 +98,12 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
     ll = work[2]
     bnd = work[3]
     mom = work[4]
+    bndc = work[5]
     lmin = 1e300
     if want_dt:
         for i in range(n + 1):
             bnd[i] = 0.0
+            bndc[i] = 0.0
     for e in range(n):
         dx = x[e + 1] - x[e]
         dy = y[e + 1] - y[e]
@@ -136,6 +138,9 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
             b = kax if kax > kgeo else kgeo
             bnd[e] += 2.0 * b
             bnd[e + 1] += 2.0 * b
+            kvis = E0 * t / l0
+            bndc[e] += 2.0 * kvis
+            bndc[e + 1] += 2.0 * kvis
     if D > 0.0:
         # moments at nodes 0..n
         for j in range(n + 1):
@@ -156,15 +161,20 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
                 if j == 0:
                     lm = ll[0]
                     bnd[1] += 2.0 * kj / (lm * lm)
+                    bndc[1] += 2.0 * kj / (lm * lm)
                 elif j == n:
                     lm = ll[n - 1]
                     bnd[n - 1] += 2.0 * kj / (lm * lm)
+                    bndc[n - 1] += 2.0 * kj / (lm * lm)
                 else:
                     lm = ll[j - 1] if ll[j - 1] < ll[j] else ll[j]
                     s = kj / (lm * lm)
                     bnd[j] += 8.0 * s
                     bnd[j - 1] += 4.0 * s
                     bnd[j + 1] += 4.0 * s
+                    bndc[j] += 8.0 * s
+                    bndc[j - 1] += 4.0 * s
+                    bndc[j + 1] += 4.0 * s
         for e in range(n):
             g = mom[e] - mom[e + 1]
             l = ll[e]
@@ -178,11 +188,16 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
     if not want_dt:
         return 0.0, lmin
     wmax2 = 0.0
+    cmax = 0.0
     for i in range(1, n):
-        if bnd[i] > wmax2:
+        if bnd[i] > wmax2 or bnd[i] != bnd[i]:
             wmax2 = bnd[i]
+        if bndc[i] > cmax:
+            cmax = bndc[i]
+    if not (wmax2 > 0.0):
+        return 0.0, lmin
     w = math.sqrt(wmax2 / mass)
-    zeta = 0.5 * w * tau
+    zeta = 0.5 * tau * cmax / mass / w
     return (2.0 / w) * (math.sqrt(1.0 + zeta * zeta) - zeta), lmin
 
 
@@ -236,7 +251,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     mass = prm[1]
     fx = np.empty(n + 1)
     fy = np.empty(n + 1)
-    work = np.zeros((5, n + 1))
+    work = np.zeros((6, n + 1))
     endp = np.empty(4)
     lcollapse = 0.05 * prm[0]
     t = state[0]
@@ -252,6 +267,9 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
         if lmin < lcollapse:
             state[0] = t
             return COLLAPSED, steps, nrec
+        if not (dtc > 0.0):
+            state[0] = t
+            return NONFINITE, steps, nrec
         if dtc < state[3]:
             state[3] = dtc
         if forced:
@@ -310,7 +328,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
             x[i] += dt * vx[i]
             y[i] += dt * vy[i]
             d = abs(x[i] - xs[i]) + abs(y[i] - ys[i])
-            if not (d <= dev):  # also takes a NaN
+            if d > dev or d != d:  # a NaN sticks
                 dev = d
         vx[0] = (endp[0] - x[0]) / dt
         vy[0] = (endp[1] - y[0]) / dt
@@ -348,7 +366,7 @@ def relax(x, y, prm, max_steps, tol_force, safety):
     zx = np.zeros(n + 1)
     fx = np.empty(n + 1)
     fy = np.empty(n + 1)
-    work = np.zeros((5, n + 1))
+    work = np.zeros((6, n + 1))
     ke_prev = 0.0
     res = 0.0
     for step in range(max_steps):

@@ -130,11 +130,11 @@ def static_equilibrium(spec: PanelSpec, settings: SolverSettings = SolverSetting
     ok, res, steps = newton_static(prm, x, y, tol)
     if not ok:  # fall back to dynamic relaxation, then polish
         x, y = initial_guess(spec)
-        relax_steps, _ = kernel.relax(x, y, prm, settings.static_max_steps, 1e-3 * scale, 0.9)
+        relax_steps, _ = kernel.relax(x, y, prm, settings.static_max_steps, 1e-3 * scale, 0.7)
         ok, res, steps = newton_static(prm, x, y, tol)
         steps += relax_steps
         if not ok:
-            relax_steps, res = kernel.relax(x, y, prm, settings.static_max_steps, tol, 0.9)
+            relax_steps, res = kernel.relax(x, y, prm, settings.static_max_steps, tol, 0.7)
             steps += relax_steps
     if not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)) or res > tol:
         raise FloatingPointError(f"static equilibrium not found (residual {res / scale:.3g} of the element load)")
