@@ -1,0 +1,85 @@
+"""Batched evaluation over processes, order-preserving, cached, with progress."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+
+from flipflow_opt._validation import ParameterError
+from flipflow_opt.pipeline.cache import DEFAULT_CACHE, EvaluationCache, design_key
+from flipflow_opt.pipeline.design import Design
+from flipflow_opt.pipeline.evaluate import _failed, evaluate
+
+
+class _Progress:
+    def __init__(self, total, quiet, stream=None):
+        self.total, self.quiet, self.stream = total, quiet, stream or sys.stderr
+        self.done = self.failed = 0
+        self.t0 = time.perf_counter()
+
+    def update(self, rec):
+        self.done += 1
+        self.failed += rec["status"] != "ok"
+        if not self.quiet:
+            el = time.perf_counter() - self.t0
+            end = "\n" if self.done == self.total else ""
+            print(f"\r  evaluated {self.done}/{self.total} ({self.failed} failed, {el:.1f} s)", end=end,
+                  file=self.stream, flush=True)
+
+
+def evaluate_many(designs, *, processes: int | None = None, cache: EvaluationCache | None = DEFAULT_CACHE,
+                  quiet: bool = False) -> list[dict]:
+    """Evaluate designs in parallel processes; returns their records in the input order.
+
+    A failed design is a record with ``status = "failed: …"`` and does not stop the batch (a crashed
+    worker process fails the designs it held). With a ``cache`` (default: a process-wide in-memory one;
+    ``None`` disables it) a design whose content, code version and solver settings were seen before
+    is not recomputed, and duplicates within the batch are computed once. ``processes`` defaults to
+    the number of CPUs; 1 evaluates in this process.
+    """
+    designs = list(designs)
+    for i, d in enumerate(designs):
+        if not isinstance(d, Design):
+            raise ParameterError(f"designs[{i}]", type(d).__name__, "a Design")
+    n_proc = os.cpu_count() or 1 if processes is None else processes
+    if not isinstance(n_proc, int) or n_proc < 1:
+        raise ParameterError("processes", processes, "an integer >= 1")
+    keys = [design_key(d) for d in designs]
+    out: list[dict | None] = [None] * len(designs)
+    todo: dict[str, list[int]] = {}
+    for i, k in enumerate(keys):
+        rec = cache.get(k) if cache is not None else None
+        if rec is not None:
+            out[i] = rec
+        else:
+            todo.setdefault(k, []).append(i)
+    prog = _Progress(len(designs), quiet)
+    for rec in out:
+        if rec is not None:
+            prog.update(rec)
+
+    def finish(k, rec, cacheable=True):
+        if cache is not None and cacheable:
+            cache.put(k, rec)
+        for i in todo[k]:
+            out[i] = dict(rec)
+            prog.update(rec)
+
+    if n_proc == 1 or len(todo) <= 1:
+        for k, idx in todo.items():
+            finish(k, evaluate(designs[idx[0]]))
+    else:
+        ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+        with ProcessPoolExecutor(max_workers=min(n_proc, len(todo)), mp_context=ctx) as pool:
+            futs = {pool.submit(evaluate, designs[idx[0]]): k for k, idx in todo.items()}
+            for fut in as_completed(futs):
+                k = futs[fut]
+                try:
+                    finish(k, fut.result())
+                except BrokenProcessPool as err:
+                    finish(k, _failed(f"worker process died: {err}"), cacheable=False)
+    return out

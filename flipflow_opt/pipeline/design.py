@@ -1,0 +1,127 @@
+"""A design: the body with its springs, the exciter, the panel, the operating point and solver settings."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+from flipflow_opt._validation import ParameterError, check_int_range, check_positive
+from flipflow_opt.body.params import Exciter, ScreenBody
+from flipflow_opt.panel.solver import SolverSettings
+from flipflow_opt.panel.spec import G0, PanelSpec
+from flipflow_opt.pipeline import calibrated
+
+
+@dataclass(frozen=True)
+class StartupSettings:
+    """Start-up sweep of the ``startup_max_displacement_m`` metric: a linear ramp from rest to the
+    operating frequency at ``ramp_rate_hz_s`` [Hz/s] (default the paper's 25 Hz in 6 s), sampled at
+    ``sample_hz``; the resonance window is ``±rel_band`` around the first undamped mode."""
+
+    ramp_rate_hz_s: float = 25.0 / 6.0
+    sample_hz: float = 1000.0
+    rel_band: float = 0.25
+    enabled: bool = True
+
+    def __post_init__(self):
+        check_positive("ramp_rate_hz_s", self.ramp_rate_hz_s)
+        check_positive("sample_hz", self.sample_hz)
+        check_positive("rel_band", self.rel_band)
+
+
+@dataclass(frozen=True)
+class Design:
+    """One flip-flow screen design at its steady operating point.
+
+    Parameters
+    ----------
+    body : ScreenBody
+        Frames and rubber springs (Kelvin–Voigt, or a fractional x shear spring).
+    exciter : Exciter
+        Eccentric moment (or constant force) of the exciter.
+    panel : PanelSpec
+        The screen panel; its ``pressure_pa`` is the load of eq (27) (``Design.load_pa``).
+    operating_hz : float
+        Exciter speed at the steady working condition [Hz].
+    solver : SolverSettings
+        Panel solver settings.
+    startup : StartupSettings
+        The start-up sweep of ``startup_max_displacement_m``.
+    lump_panel_mass : bool
+        Add the panels' and the material's mass to the frames, half to each (off by default: Table 2's
+        frame masses are taken as measured, with the panels on; the material is not lumped because the
+        paper's body model carries none).
+    n_panels : int
+        Number of panels whose mass is lumped (with ``lump_panel_mass``).
+    """
+
+    body: ScreenBody
+    exciter: Exciter
+    panel: PanelSpec
+    operating_hz: float = 13.0
+    solver: SolverSettings = field(default_factory=SolverSettings)
+    startup: StartupSettings = field(default_factory=StartupSettings)
+    lump_panel_mass: bool = False
+    n_panels: int = 1
+
+    def __post_init__(self):
+        for name, cls in (("body", ScreenBody), ("exciter", Exciter), ("panel", PanelSpec),
+                          ("solver", SolverSettings), ("startup", StartupSettings)):
+            if not isinstance(getattr(self, name), cls):
+                raise ParameterError(name, getattr(self, name), f"a {cls.__name__}")
+        check_positive("operating_hz", self.operating_hz)
+        if not isinstance(self.lump_panel_mass, bool):
+            raise ParameterError("lump_panel_mass", self.lump_panel_mass, "True or False")
+        check_int_range("n_panels", self.n_panels, 1, 1000)
+
+    @property
+    def load_pa(self) -> float:
+        """Normal pressure of the material on the panel, eq (27) [Pa]."""
+        return self.panel.pressure_pa
+
+    @classmethod
+    def from_paper(cls, **overrides) -> "Design":
+        """The paper's machine at its steady working condition: Table 2 masses and stiffnesses with
+        ξ = 0.1, z = 10 (sect. IV.B), 425.78 Pa, 13 Hz, and the calibrated panel (slack, thickness) and
+        steady-condition eccentric moment of :mod:`flipflow_opt.pipeline.calibrated`."""
+        kw = {
+            "body": ScreenBody.from_paper(xi_x=0.1, z_x=10.0),
+            "exciter": Exciter.eccentric(calibrated.M0E_STEADY),
+            "panel": PanelSpec(slack_m=calibrated.SLACK_M, thickness_m=calibrated.THICKNESS_M),
+            "operating_hz": calibrated.OPERATING_HZ,
+        }
+        kw.update(overrides)
+        return cls(**kw)
+
+    def effective_body(self) -> ScreenBody:
+        """The body used in the evaluation (with lumped panel mass if asked)."""
+        if not self.lump_panel_mass:
+            return self.body
+        p = self.panel
+        per_panel = (p.mass_per_area + p.pressure_pa / G0) * p.width_m * p.span_m
+        add = 0.5 * per_panel * self.n_panels
+        return dataclasses.replace(self.body, m1=self.body.m1 + add, m2=self.body.m2 + add)
+
+    def replace_path(self, path: str, value) -> "Design":
+        """A copy with one nested field changed, e.g. ``"panel.slack_m"`` or ``"exciter.m0e"``."""
+        return replace_path(self, path, value)
+
+
+def replace_path(obj, path: str, value):
+    """``dataclasses.replace`` along a dotted path of nested frozen dataclasses."""
+    head, _, rest = path.partition(".")
+    if not dataclasses.is_dataclass(obj) or head not in {f.name for f in dataclasses.fields(obj) if f.init}:
+        raise ParameterError(path, value, f"a path of {type(obj).__name__} fields "
+                             f"({', '.join(f.name for f in dataclasses.fields(obj) if f.init)})")
+    if rest:
+        return dataclasses.replace(obj, **{head: replace_path(getattr(obj, head), rest, value)})
+    return dataclasses.replace(obj, **{head: value})
+
+
+def get_path(obj, path: str):
+    """The value of a dotted path of nested dataclass fields."""
+    for part in path.split("."):
+        if not dataclasses.is_dataclass(obj) or not hasattr(obj, part):
+            raise ParameterError(path, None, f"a path of {type(obj).__name__} fields")
+        obj = getattr(obj, part)
+    return obj

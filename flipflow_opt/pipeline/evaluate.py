@@ -1,0 +1,135 @@
+"""One design in, one metrics record out: body steady response → panel end motions → panel FEM.
+
+Metric names carry their unit; x is the screen's main vibration direction. Frame 1 is the fixed frame
+(exciter, isolation springs), frame 2 the floating frame; the panel's left end rides on the fixed-frame
+beam and its right end on the floating-frame beam.
+"""
+
+from __future__ import annotations
+
+import math
+import traceback
+
+import numpy as np
+
+from flipflow_opt.body.profiles import LinearRamp
+from flipflow_opt.body.steady import G0, steady_response
+from flipflow_opt.body.sweep import simulate_sweep
+from flipflow_opt.panel.motion import HarmonicEndMotion
+from flipflow_opt.panel.solver import simulate_panel
+from flipflow_opt.pipeline.design import Design
+
+PANEL_METRICS = (
+    "panel_max_displacement_m", "panel_max_deflection_m", "panel_max_velocity_m_s", "panel_max_acceleration_g",
+    "panel_max_acceleration_raw_g", "panel_max_stress_pa", "panel_mid_stress_pa", "panel_edge_stress_pa",
+    "panel_stress_range_pa", "panel_converged", "panel_period_multiple",
+)
+BODY_METRICS = (
+    "fixed_frame_acceleration_x_g", "floating_frame_acceleration_x_g", "fixed_frame_acceleration_y_g",
+    "floating_frame_acceleration_y_g", "relative_displacement_x_m", "phase_difference_x_deg",
+    "shear_spring_power_w", "isolation_spring_power_w", "r1x_n_s_m", "r2x_n_s_m", "shear_loss_factor_x",
+    "transmitted_force_n", "startup_max_displacement_m",
+)
+METRICS = PANEL_METRICS + BODY_METRICS + ("status",)
+#: Numeric metrics (what constraints and calibration targets may name).
+NUMERIC_METRICS = tuple(m for m in METRICS if m not in ("status", "panel_converged", "panel_period_multiple"))
+
+_PANEL_KEYS = {
+    "panel_max_displacement_m": "max_displacement_m", "panel_max_deflection_m": "max_deflection_m",
+    "panel_max_velocity_m_s": "max_velocity_m_s", "panel_max_acceleration_g": "max_acceleration_g",
+    "panel_max_acceleration_raw_g": "max_acceleration_raw_g", "panel_max_stress_pa": "max_stress_pa",
+    "panel_mid_stress_pa": "mid_stress_pa", "panel_edge_stress_pa": "edge_stress_pa",
+    "panel_stress_range_pa": "stress_range_pa",
+}
+
+
+def end_motion(design: Design):
+    """Steady body response at the operating frequency and the panel end motion it prescribes."""
+    body = design.effective_body()
+    r = steady_response(body, np.array([design.operating_hz]), design.exciter)
+    motion = HarmonicEndMotion(design.operating_hz, r.x1[0], r.y1[0], r.x2[0], r.y2[0])
+    return body, r, motion
+
+
+def _peak_magnitude(a: complex, b: complex) -> float:
+    """Largest ``sqrt(Re(A e^{iωt})² + Re(B e^{iωt})²)`` over a cycle."""
+    return math.sqrt(0.5 * (abs(a) ** 2 + abs(b) ** 2) + 0.5 * abs(a * a + b * b))
+
+
+def body_metrics(design: Design, body, r) -> dict:
+    """Frame, rubber and ground metrics of the steady response ``r`` at the operating frequency."""
+    f = design.operating_hz
+    w = 2 * math.pi * f
+    x1, x2, y1, y2 = r.x1[0], r.x2[0], r.y1[0], r.y2[0]
+    k1x, k1y = (body.isolation_spring(d).complex_stiffness(f) for d in ("x", "y"))
+    k2x, k2y = (body.shear_spring(d).complex_stiffness(f) for d in ("x", "y"))
+    # mean dissipated power of a complex spring with amplitude U: ½·ω·Im(K*)·|U|²
+    shear = 0.5 * w * (np.imag(k2x) * abs(x1 - x2) ** 2 + np.imag(k2y) * abs(y1 - y2) ** 2)
+    iso = 0.5 * w * (np.imag(k1x) * abs(x1) ** 2 + np.imag(k1y) * abs(y1) ** 2)
+    return {
+        "fixed_frame_acceleration_x_g": w * w * abs(x1) / G0,
+        "floating_frame_acceleration_x_g": w * w * abs(x2) / G0,
+        "fixed_frame_acceleration_y_g": w * w * abs(y1) / G0,
+        "floating_frame_acceleration_y_g": w * w * abs(y2) / G0,
+        "relative_displacement_x_m": abs(x1 - x2),
+        "phase_difference_x_deg": float(r.phase_difference_x_deg[0]),
+        "shear_spring_power_w": float(shear),
+        "isolation_spring_power_w": float(iso),
+        "r1x_n_s_m": float(body.r1x),
+        "r2x_n_s_m": float(body.r2x),
+        "shear_loss_factor_x": float(np.imag(k2x) / np.real(k2x)),
+        "transmitted_force_n": _peak_magnitude(complex(k1x * x1), complex(k1y * y1)),
+    }
+
+
+def startup_max_displacement(design: Design, body) -> float:
+    """Largest |x1| of a start-up sweep (linear ramp from rest to the operating frequency, then one
+    second at it) while the excitation frequency is within ``±rel_band`` of the first undamped mode;
+    the whole sweep if the operating frequency stays below that window."""
+    s = design.startup
+    f_op = design.operating_hz
+    ramp = f_op / s.ramp_rate_hz_s
+    df = simulate_sweep(body, design.exciter, LinearRamp(0.0, f_op, ramp), duration_s=ramp + 1.0, sample_hz=s.sample_hz)
+    f1 = body.undamped_modes_hz("x")[0]
+    near = np.abs(df["freq_hz"].to_numpy() - f1) <= s.rel_band * f1
+    x1 = np.abs(df["x1_m"].to_numpy())
+    return float(x1[near].max() if near.any() else x1.max())
+
+
+def _failed(reason: str) -> dict:
+    rec = {m: None for m in METRICS}
+    rec["status"] = f"failed: {reason}"
+    return rec
+
+
+def evaluate(design: Design) -> dict:
+    """Metrics record of one design (names in :data:`METRICS`, units in the names).
+
+    ``status`` is ``"ok"``, or ``"failed: <reason>"`` with every other value None (a failed or diverged
+    evaluation is never a number). A run whose panel did not settle (``panel_converged = False``) is
+    ``"ok"`` but flagged; the studies treat it as infeasible by default. Deterministic.
+    """
+    if not isinstance(design, Design):
+        raise TypeError(f"evaluate() takes a Design, got {type(design).__name__}")
+    try:
+        body, r, motion = end_motion(design)
+        rec = {m: None for m in METRICS}
+        rec.update(body_metrics(design, body, r))
+        rec["startup_max_displacement_m"] = (startup_max_displacement(design, body) if design.startup.enabled
+                                             else float("nan"))
+        res = simulate_panel(design.panel, motion, design.solver)
+    except Exception as err:  # noqa: BLE001 - any failure of the models is a failed design
+        return _failed(f"{type(err).__name__}: {err}".splitlines()[0] + _where(err))
+    if not res.ok:
+        return _failed(res.status.removeprefix("failed: "))
+    for name, key in _PANEL_KEYS.items():
+        rec[name] = float(res.summary[key])
+    rec["panel_converged"] = bool(res.converged)
+    rec["panel_period_multiple"] = res.period_multiple
+    rec["status"] = "ok"
+    return rec
+
+
+def _where(err: Exception) -> str:
+    tb = traceback.extract_tb(err.__traceback__)
+    return f" (in {tb[-1].name})" if tb else ""
