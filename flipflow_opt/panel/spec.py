@@ -89,7 +89,7 @@ class PanelSpec:
         check_positive("thickness_m", self.thickness_m)
         check_range("slack_m", self.slack_m, -0.5 * self.span_m, 2.0 * self.span_m)
         if self.span_m + self.slack_m <= 0:
-            raise ParameterError("slack_m", self.slack_m, f"> −span_m (span_m + slack_m must be > 0)")
+            raise ParameterError("slack_m", self.slack_m, "> −span_m (span_m + slack_m must be > 0)")
         check_int_range("n_elements", self.n_elements, 4, 2000)
         if not isinstance(self.material, MooneyRivlin):
             raise ParameterError("material", self.material, "a MooneyRivlin")

@@ -12,7 +12,7 @@ from concurrent.futures.process import BrokenProcessPool
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.pipeline.cache import DEFAULT_CACHE, EvaluationCache, design_key
 from flipflow_opt.pipeline.design import Design
-from flipflow_opt.pipeline.evaluate import _failed, evaluate
+from flipflow_opt.pipeline.evaluation import _failed, evaluate
 
 
 class _Progress:

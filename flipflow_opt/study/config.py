@@ -93,11 +93,55 @@ class ExciterConfig(ConfigModel):
         return Exciter(m0e=self.m0e, force_n=self.force_n)
 
 
+class PanelConfig(ConfigModel):
+    """``[machine.panel]``: overrides of :class:`PanelSpec` (defaults: ``Design.from_paper()``'s panel)."""
+
+    span_m: float | None = None
+    width_m: float | None = None
+    thickness_m: float | None = None
+    slack_m: float | None = None
+    n_elements: int | None = None
+    pressure_pa: float | None = None
+    gravity_m_s2: float | None = None
+    incline_deg: float | None = None
+    loss_factor: float | None = None
+    carrier_damping_ratio: float | None = None
+    damping_ref_hz: float | None = None
+    bending: bool | None = None
+
+    def overrides(self) -> dict:
+        """The fields that are set."""
+        return {k: v for k, v in self if v is not None}
+
+
+class SolverConfig(ConfigModel):
+    """``[machine.solver]``: overrides of the panel's :class:`SolverSettings`."""
+
+    safety: float | None = None
+    ramp_cycles: float | None = None
+    min_cycles: int | None = None
+    max_cycles: int | None = None
+    steady_tol: float | None = None
+    confirm: int | None = None
+    filter_hz: float | None = None
+    filter_order: int | None = None
+    record_hz: float | None = None
+
+    def overrides(self) -> dict:
+        """The fields that are set."""
+        return {k: v for k, v in self if v is not None}
+
+
 class MachineConfig(ConfigModel):
-    """``[machine]``: the physical design; defaults are the paper's machine."""
+    """``[machine]``: the physical design; defaults are the paper's machine (``Design.from_paper()``:
+    Table 2, ξ = 0.1, z = 10 at the steady working condition, the calibrated panel and exciter)."""
 
     body: BodyConfig = BodyConfig()
     exciter: ExciterConfig | None = None
+    panel: PanelConfig = PanelConfig()
+    solver: SolverConfig = SolverConfig()
+    operating_hz: float | None = Field(default=None, gt=0.0)
+    lump_panel_mass: bool = False
 
     def build_body(self) -> ScreenBody:
         """The screen body of this machine."""
@@ -106,6 +150,31 @@ class MachineConfig(ConfigModel):
     def build_exciter(self) -> Exciter | None:
         """The exciter, or None when the study calibrates it."""
         return self.exciter.build() if self.exciter is not None else None
+
+    def build_design(self, body_defaults: dict | None = None):
+        """The :class:`~flipflow_opt.pipeline.Design` of this machine: ``Design.from_paper()`` with the
+        configured overrides (``body_defaults`` are body fields used unless the config sets them)."""
+        import dataclasses
+
+        from flipflow_opt.panel.solver import SolverSettings
+        from flipflow_opt.pipeline.design import Design
+
+        base = Design.from_paper()
+        body_kw = dict(body_defaults if body_defaults is not None else {"xi_x": 0.1, "z_x": 10.0})
+        body_kw.update({k: v for k, v in self.body if v is not None and k != "shear_x"})
+        if self.body.shear_x is not None:
+            body_kw["shear_x"] = with_key_prefix("machine.body.shear_x", self.body.shear_x.build)
+            if self.body.xi_x is None:  # the fractional spring's damping replaces xi_x
+                body_kw.pop("xi_x", None)
+        body = with_key_prefix("machine.body", lambda: ScreenBody.from_paper(**body_kw))
+        exciter = self.build_exciter() or base.exciter
+        panel = with_key_prefix("machine.panel", lambda: dataclasses.replace(base.panel, **self.panel.overrides()))
+        solver = with_key_prefix("machine.solver", lambda: SolverSettings(**self.solver.overrides()))
+        kw = {"body": body, "exciter": exciter, "panel": panel, "solver": solver,
+              "lump_panel_mass": self.lump_panel_mass}
+        if self.operating_hz is not None:
+            kw["operating_hz"] = self.operating_hz
+        return with_key_prefix("machine", lambda: dataclasses.replace(base, **kw))
 
 
 class StudyConfig(ConfigModel):

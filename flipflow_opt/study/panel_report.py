@@ -1,0 +1,129 @@
+"""``report.md`` of the panel study."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from flipflow_opt.study.plots import markdown_table
+
+_SENS = ["panel_max_displacement_m", "panel_max_velocity_m_s", "panel_max_acceleration_g", "panel_max_stress_pa",
+         "panel_mid_stress_pa", "panel_edge_stress_pa"]
+#: Paper sect. IV.D: percentage reduction of the maxima over the intervals (Fig 15).
+_PAPER_REDUCTION = {"xi": {"panel_max_acceleration_g": 11.8, "panel_max_stress_pa": 1.2},
+                    "z": {"panel_max_displacement_m": 7.2, "panel_max_velocity_m_s": 5.6,
+                          "panel_max_acceleration_g": 5.1, "panel_max_stress_pa": 0.5}}
+
+
+def _reduction(df, col) -> dict:
+    ok = df[df["status"] == "ok"].sort_values(col)
+    if len(ok) < 2:
+        return {}
+    first, last = ok.iloc[0], ok.iloc[-1]
+    return {m: 100.0 * (float(first[m]) - float(last[m])) / float(first[m]) for m in _SENS}
+
+
+def _fmt(v, scale=1.0, digits=4):
+    return "—" if v is None or (isinstance(v, float) and np.isnan(v)) else f"{float(v) * scale:.{digits}g}"
+
+
+def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep_xi, sweep_z, freq, m0e_body,
+                       figures) -> None:
+    """Write ``report.md`` into ``stage``."""
+    p = design.panel
+    m0e = design.exciter.m0e
+    lines = [
+        f"# Panel at the steady working condition vs Tang 2020 (study `{cfg.study.name or 'tang2020_panel'}`)", "",
+        cfg.study.description or "", "",
+        f"Config hash `{cfg.config_hash()[:16]}`; provenance in `provenance.json`.", "",
+        "## Design", "",
+        markdown_table([
+            {"part": "body", "value": f"Table 2 masses and stiffnesses, xi_x = {design.body.xi_x_effective:.4g}, z_x = {design.body.z_x:g} "
+                                      f"(r1x = {design.body.r1x:.4g}, r2x = {design.body.r2x:.4g} N·s/m)"},
+            {"part": "operating frequency", "value": f"{design.operating_hz:g} Hz (assumed: the paper's \"about 13 Hz\")"},
+            {"part": "exciter", "value": f"m0e = {_fmt(m0e)} kg·m"},
+            {"part": "panel", "value": f"span {p.span_m:g} m, width {p.width_m:g} m, thickness {p.thickness_m * 1e3:.4g} mm, "
+                                       f"slack {p.slack_m * 1e3:.4g} mm, {p.n_elements} elements, load {p.pressure_pa:g} Pa"},
+            {"part": "panel damping", "value": f"Kelvin–Voigt loss factor {p.loss_factor:g} and carrier damping ratio "
+                                               f"{p.carrier_damping_ratio:g} at {p.damping_ref_hz:g} Hz (assumed)"},
+            {"part": "accelerations", "value": f"{design.solver.filter_order}th-order Butterworth at {design.solver.filter_hz:g} Hz"},
+        ]), "",
+    ]
+    if cal is not None:
+        rows = []
+        for r in cal.table():
+            rows.append({"kind": r["kind"], "name": r["name"], "model": _fmt(r.get("value")),
+                         "paper": _fmt(r.get("target")), "rel. error": "" if r.get("rel_error") is None
+                         else f"{100 * r['rel_error']:+.1f} %", "bounds": r.get("bounds", "")})
+        frozen_keys = ["panel.span_m", "panel.width_m", "panel.loss_factor", "panel.carrier_damping_ratio",
+                       "panel.n_elements", "panel.pressure_pa", "solver.filter_hz", "operating_hz", "body.xi_x", "body.z_x"]
+        lines += [
+            "## Calibration", "",
+            f"Least squares on relative residuals from the best of {len(cal.starts)} starting points "
+            f"({cal.n_evaluations} evaluations; {cal.message}). The 26.32 mm is compared with "
+            "`panel_max_displacement_m`, the largest displacement from the static loaded shape: the paper's Fig 10a "
+            "is the displacement field of an explicit dynamic run that starts from the installed, loaded panel, so "
+            "it measures motion about the loaded shape and not the static sag, which `panel_max_deflection_m` "
+            "includes.", "",
+            markdown_table(rows), "",
+            "Frozen before the fit (the full list is in `calibration.json`): "
+            + ", ".join(f"`{k}` = {cal.frozen[k]}" for k in frozen_keys if k in cal.frozen) + ".", "",
+        ]
+        bad = [r for r in cal.residuals if r["rel_error"] is not None and abs(r["rel_error"]) > 0.05]
+        if bad:
+            lines += ["The fit does not reach all fitted figures within 5 %: "
+                      + ", ".join(f"`{r['name']}` {100 * r['rel_error']:+.0f} %" for r in bad)
+                      + ". These residuals are the honest distance between this strip model and the paper's FE model "
+                      "with the stated frozen assumptions; `calibration_starts.csv` shows the cost at every start (the "
+                      "response is rugged: snapping panels change their period multiple with their parameters).", ""]
+    if m0e is not None:
+        lines += [f"Eccentric moment of this steady condition {m0e:.4g} kg·m against {m0e_body:.4g} kg·m from the body "
+                  f"study's Table 3 calibration: ratio {m0e / m0e_body:.2f}. Both cannot hold for one machine: either "
+                  "the start-up test ran at a lower exciter setting than the steady condition, or this strip model "
+                  "needs more excitation than the paper's FE model to reach its panel figures (no material inertia on the "
+                  "panel, plane strain, assumed span and damping).", ""]
+    lines += ["## Calibrated point", "",
+              markdown_table([{"metric": k, "value": _fmt(v) if not isinstance(v, (bool, str)) else str(v)}
+                              for k, v in point_rec.items()]), ""]
+    red_xi, red_z = _reduction(sweep_xi, "xi_x"), _reduction(sweep_z, "z_x")
+    sens_rows = []
+    for m in _SENS:
+        sens_rows.append({"metric": m, "model ξ 0.03→0.20 [%]": _fmt(red_xi.get(m), digits=3),
+                          "paper ξ [%]": _PAPER_REDUCTION["xi"].get(m, ""),
+                          "model z 10→25 [%]": _fmt(red_z.get(m), digits=3), "paper z [%]": _PAPER_REDUCTION["z"].get(m, "")})
+    acc_falls_xi = red_xi.get("panel_max_acceleration_g", np.nan) > 0
+    stress_least = (abs(red_xi.get("panel_max_stress_pa", np.nan)) < min(abs(red_xi.get(m, np.inf)) for m in _SENS[:3]))
+    lines += [
+        "## Damping sweeps", "",
+        "Reduction of each maximum from the lowest to the highest damping value (positive: it falls), paper "
+        "sect. IV.D / Fig 15 beside it; data in `sweep_xi.csv`, `sweep_z.csv` (all metrics, reused by the "
+        "regressions study), figures `sweep_xi`, `sweep_z`, `distributions_xi`, `distributions_z`.", "",
+        markdown_table(sens_rows), "",
+        f"- Paper: \"accelerations of the screen panel can be effectively adjusted by the damping ratio\" — model: "
+        f"the maximum acceleration {'falls' if acc_falls_xi else 'does not fall'} from ξ = 0.03 to 0.20 "
+        f"({_fmt(red_xi.get('panel_max_acceleration_g'), digits=3)} %).",
+        f"- Paper: \"low sensitivities of maximum stresses\" (1.2 % over ξ) — model: the maximum stress changes by "
+        f"{_fmt(red_xi.get('panel_max_stress_pa'), digits=3)} % over ξ, "
+        f"{'the least' if stress_least else 'not the least'} sensitive of the maxima.",
+        "- Paper (held out): 39 g at ξ = 0.03 and 32 g at ξ = 0.2 on the mid-section (−18 %; its text says 11.8 %) — "
+        f"model: {_fmt(_at(sweep_xi, 'xi_x', 0.03, 'panel_max_acceleration_g'), digits=3)} g and "
+        f"{_fmt(_at(sweep_xi, 'xi_x', 0.2, 'panel_max_acceleration_g'), digits=3)} g.",
+        f"- Runs that did not settle to a periodic state: {int((sweep_xi['panel_converged'] == False).sum() + (sweep_z['panel_converged'] == False).sum())} "  # noqa: E712
+        "of the sweep points (marked in the figures).", "",
+        "## Operating frequency", "",
+        "The steady response is very sensitive to the operating frequency between the fixed frame's "
+        "anti-resonance (~12.5 Hz) and the second mode (~13.7 Hz):", "",
+        markdown_table([{"operating_hz": r["operating_hz"], "rel. disp. x [mm]": _fmt(r["relative_displacement_x_m"], 1e3),
+                         "phase [deg]": _fmt(r["phase_difference_x_deg"]),
+                         "panel acc. [g]": _fmt(r["panel_max_acceleration_g"]),
+                         "panel max stress [kPa]": _fmt(r["panel_max_stress_pa"], 1e-3),
+                         "settled": r["panel_converged"]} for r in freq.to_dict("records")]), "",
+        "## Figures", "", *[f"- `{n}.png` / `{n}.svg`" for n in figures], "",
+    ]
+    (stage / "report.md").write_text("\n".join(lines), encoding="utf-8")
+
+
+def _at(df, col, value, metric):
+    sel = df[np.isclose(df[col].astype(float), value) & (df["status"] == "ok")]
+    return float(sel[metric].iloc[0]) if len(sel) else None

@@ -1,0 +1,221 @@
+"""Study kind ``panel``: the pipeline against the paper's panel figures (Tang 2020, sect. IV.B–C).
+
+Calibration of the stated unknowns to the fitted figures (the others held out), the calibrated point's
+mid-section distributions (Figs 10–12 style), sweeps of ξ and z for the panel maxima (saved for the
+regressions study), the paper's qualitative statements beside this model's, and the sensitivity of the
+headline metrics to the operating frequency.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from pydantic import Field
+
+from flipflow_opt.body import Exciter, LinearRamp, ScreenBody, analyse_sweep, simulate_sweep
+from flipflow_opt.panel import simulate_panel
+from flipflow_opt.pipeline import evaluate_many
+from flipflow_opt.pipeline.calibrate import DEFAULT_UNKNOWNS, PAPER_PANEL_HELD_OUT, PAPER_PANEL_TARGETS, calibrate
+from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS, end_motion
+from flipflow_opt.reference import TABLE3
+from flipflow_opt.study import plots
+from flipflow_opt.study.config import ConfigModel, StudyConfig, config_error, register_study_kind
+from flipflow_opt.study.output import Progress, staged_output_dir, write_json
+from flipflow_opt.study.provenance import provenance
+
+
+class CalibrationSpec(ConfigModel):
+    """``[calibration]``: unknowns (dotted design paths → [low, high]), fitted and held-out figures."""
+
+    enabled: bool = True
+    unknowns: dict[str, list[float]] = Field(default={k: list(v) for k, v in DEFAULT_UNKNOWNS.items()})
+    targets: dict[str, float] = Field(default=dict(PAPER_PANEL_TARGETS))
+    held_out: dict[str, float] = Field(default=dict(PAPER_PANEL_HELD_OUT))
+    n_starts: int = Field(default=12, ge=1, le=1000)
+    max_iterations: int = Field(default=15, ge=1, le=1000)
+    fd_step: float = Field(default=0.01, gt=0.0, le=0.5)
+
+
+class SweepSpec(ConfigModel):
+    """``[sweeps]``: ξ at fixed z and z at fixed ξ (paper sect. IV.B–C)."""
+
+    xi_values: list[float] = Field(default=[0.03, 0.05, 0.07, 0.09, 0.11, 0.13, 0.15, 0.17, 0.20], min_length=2)
+    z_for_xi: float = 10.0
+    z_values: list[float] = Field(default=[10.0, 12.0, 14.0, 16.0, 18.0, 20.0, 22.0, 25.0], min_length=2)
+    xi_for_z: float = 0.03
+    distribution_xi: list[float] = Field(default=[0.03, 0.1, 0.2])
+    distribution_z: list[float] = Field(default=[10.0, 15.0, 25.0])
+
+
+class FrequencySpec(ConfigModel):
+    """``[frequency]``: operating frequencies of the sensitivity check [Hz]."""
+
+    values_hz: list[float] = Field(default=[12.5, 12.7, 12.9, 13.0, 13.1, 13.3, 13.5, 13.7], min_length=2)
+
+
+class PanelStudyConfig(StudyConfig):
+    """Schema of ``study.kind = "panel"``."""
+
+    calibration: CalibrationSpec = CalibrationSpec()
+    sweeps: SweepSpec = SweepSpec()
+    frequency: FrequencySpec = FrequencySpec()
+    processes: int | None = Field(default=None, ge=1, le=256)
+
+    def check_physics(self) -> None:
+        self.machine.build_design()
+        c = self.calibration
+        for name, b in c.unknowns.items():
+            if len(b) != 2 or not b[0] < b[1]:
+                raise config_error(f"calibration.unknowns.{name}", b, "[low, high] with low < high")
+        for group in ("targets", "held_out"):
+            for name in getattr(c, group):
+                if name not in NUMERIC_METRICS:
+                    raise config_error(f"calibration.{group}.{name}", name, f"a metric name ({', '.join(NUMERIC_METRICS)})")
+        if c.enabled and len(c.unknowns) > len(c.targets):
+            raise config_error("calibration.unknowns", list(c.unknowns),
+                               f"no more unknowns than fitted figures ({len(c.targets)})")
+
+
+def table3_eccentric_moment(body: ScreenBody) -> float:
+    """The body study's eccentric moment: the 6 s 0–25 Hz linear-ramp sweep fitted to the experiment's
+    fixed-frame first-resonance acceleration (0.351 g) — exact rescaling, the model is linear in m0e."""
+    tab = analyse_sweep(simulate_sweep(body, Exciter.eccentric(1.0), LinearRamp(0.0, 25.0, 6.0)))
+    return TABLE3["experiment"]["fixed_g"][0] / float(tab["acc_fixed_g"].iloc[0])
+
+
+def _sweep_designs(design, values, field_name, other_name, other_value):
+    return [dataclasses.replace(design, body=dataclasses.replace(design.body, **{field_name: v, other_name: other_value}))
+            for v in values]
+
+
+def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | None = None, quiet: bool = False) -> Path:
+    """Run the panel study and write its outputs to ``out_dir``."""
+    from flipflow_opt.study.panel_report import write_panel_report
+
+    prog = Progress(total=6, quiet=quiet)
+    design = cfg.machine.build_design()
+    c = cfg.calibration
+    cal = None
+    prog.step("calibration" if c.enabled else "calibration disabled: configured design used as is")
+    if c.enabled:
+        cal = calibrate(design, {k: tuple(v) for k, v in c.unknowns.items()}, dict(c.targets), dict(c.held_out),
+                        n_starts=c.n_starts, seed=cfg.study.seed, fd_step=c.fd_step, max_iterations=c.max_iterations,
+                        processes=cfg.processes, quiet=quiet)
+        design = cal.design
+    prog.step("calibrated point: distributions")
+    _, _, motion = end_motion(design)
+    point = simulate_panel(design.panel, motion, design.solver)
+    point_rec = evaluate_many([design], processes=1, quiet=True)[0]
+
+    prog.step("damping sweeps")
+    s = cfg.sweeps
+    xi_designs = _sweep_designs(design, s.xi_values, "xi_x", "z_x", s.z_for_xi)
+    z_designs = _sweep_designs(design, s.z_values, "z_x", "xi_x", s.xi_for_z)
+    recs = evaluate_many(xi_designs + z_designs, processes=cfg.processes, quiet=quiet)
+    sweep_xi = pd.DataFrame([{"xi_x": v, "z_x": s.z_for_xi, **r} for v, r in zip(s.xi_values, recs[: len(xi_designs)])])
+    sweep_z = pd.DataFrame([{"xi_x": s.xi_for_z, "z_x": v, **r} for v, r in zip(s.z_values, recs[len(xi_designs):])])
+
+    prog.step("distributions at several damping values")
+    dists = {}
+    for label, d in ([(f"xi = {v:g}", _sweep_designs(design, [v], "xi_x", "z_x", s.z_for_xi)[0]) for v in s.distribution_xi]
+                     + [(f"z = {v:g}", _sweep_designs(design, [v], "z_x", "xi_x", s.xi_for_z)[0]) for v in s.distribution_z]):
+        dists[label] = simulate_panel(d.panel, end_motion(d)[2], d.solver)
+
+    prog.step("operating-frequency sensitivity")
+    f_designs = [dataclasses.replace(design, operating_hz=f) for f in cfg.frequency.values_hz]
+    freq = pd.DataFrame([{"operating_hz": f, **r} for f, r in
+                         zip(cfg.frequency.values_hz, evaluate_many(f_designs, processes=cfg.processes, quiet=quiet))])
+
+    prog.step("writing tables, figures and report")
+    m0e_body = table3_eccentric_moment(ScreenBody.from_paper())
+    with staged_output_dir(out_dir) as stage:
+        if cal is not None:
+            pd.DataFrame(cal.table()).to_csv(stage / "calibration.csv", index=False)
+            pd.DataFrame(cal.starts).to_csv(stage / "calibration_starts.csv", index=False)
+            write_json(stage / "calibration.json", {"fitted": {k: v for k, (v, _) in cal.fitted.items()},
+                                                    "bounds": {k: b for k, (_, b) in cal.fitted.items()},
+                                                    "success": cal.success, "message": cal.message,
+                                                    "n_evaluations": cal.n_evaluations, "frozen": cal.frozen})
+        pd.DataFrame([point_rec]).to_csv(stage / "calibrated_metrics.csv", index=False)
+        point.nodes.to_csv(stage / "calibrated_nodes.csv", index=False)
+        point.elements.to_csv(stage / "calibrated_elements.csv", index=False)
+        sweep_xi.to_csv(stage / "sweep_xi.csv", index=False)
+        sweep_z.to_csv(stage / "sweep_z.csv", index=False)
+        freq.to_csv(stage / "frequency_sensitivity.csv", index=False)
+        figs = _figures(stage, point, dists, sweep_xi, sweep_z, freq)
+        write_panel_report(stage, cfg=cfg, design=design, cal=cal, point=point, point_rec=point_rec, sweep_xi=sweep_xi,
+                           sweep_z=sweep_z, freq=freq, m0e_body=m0e_body, figures=figs)
+        write_json(stage / "provenance.json", provenance(cfg, config_path))
+    return out_dir
+
+
+_HEADLINE = [("panel_max_displacement_m", 1e3, "max displacement [mm]"),
+             ("panel_max_velocity_m_s", 1.0, "max velocity [m/s]"),
+             ("panel_max_acceleration_g", 1.0, "max acceleration [g] (400 Hz filter)"),
+             ("panel_max_stress_pa", 1e-3, "max equivalent stress [kPa]")]
+
+
+def _figures(stage, point, dists, sweep_xi, sweep_z, freq) -> list[str]:
+    from matplotlib.figure import Figure
+
+    names = []
+
+    def save(fig, name):
+        plots.save_figure(fig, stage / name)
+        names.append(name)
+
+    # Figs 10-12 style: distributions along the mid-section
+    for group, title in (("xi", "damping ratio (z fixed)"), ("z", "relative damping (xi fixed)")):
+        fig = Figure(figsize=(12, 3.6))
+        axes = fig.subplots(1, 3)
+        for label, res in dists.items():
+            if not label.startswith(group + " "):
+                continue
+            axes[0].plot(res.nodes["s_m"] * 1e3, res.nodes["max_displacement_m"] * 1e3, label=label)
+            axes[1].plot(res.nodes["s_m"] * 1e3, res.nodes["max_acceleration_g"], label=label)
+            axes[2].plot(res.elements["s_mid_m"] * 1e3, res.elements["max_stress_pa"] / 1e3, label=label)
+        for ax, yl in zip(axes, ("max displacement [mm]", "max acceleration [g]", "max equivalent stress [kPa]")):
+            ax.set_xlabel("position along the panel [mm]")
+            ax.set_ylabel(yl)
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=8)
+        fig.suptitle(f"mid-section responses, {title}", fontsize=10)
+        fig.tight_layout()
+        save(fig, f"distributions_{group}")
+    # calibrated point: shapes over the recorded cycle
+    fig = Figure(figsize=(7, 3.5))
+    ax = fig.subplots()
+    h = point.history
+    for k in np.linspace(0, len(h["t_s"]) - 1, 12).astype(int):
+        ax.plot(h["x_m"][k] * 1e3, h["y_m"][k] * 1e3, lw=0.8, color="tab:blue", alpha=0.6)
+    ax.plot(point.nodes["x_static_m"] * 1e3, point.nodes["y_static_m"] * 1e3, "k--", lw=1.2, label="static loaded shape")
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(fontsize=8)
+    ax.set_title("calibrated point: strip shapes over one steady cycle", fontsize=10)
+    fig.tight_layout()
+    save(fig, "calibrated_shapes")
+    # sweeps
+    for df, col, name in ((sweep_xi, "xi_x", "sweep_xi"), (sweep_z, "z_x", "sweep_z"), (freq, "operating_hz", "frequency_sensitivity")):
+        fig = Figure(figsize=(12, 3.4))
+        axes = fig.subplots(1, 4)
+        ok = df["status"] == "ok"
+        for ax, (m, scale, yl) in zip(axes, _HEADLINE):
+            ax.plot(df.loc[ok, col], df.loc[ok, m].astype(float) * scale, "o-")
+            unconv = ok & (df["panel_converged"] == False)  # noqa: E712
+            if unconv.any():
+                ax.plot(df.loc[unconv, col], df.loc[unconv, m].astype(float) * scale, "rx", label="not settled")
+                ax.legend(fontsize=7)
+            ax.set_xlabel(col)
+            ax.set_ylabel(yl)
+            ax.grid(True, alpha=0.3)
+        fig.tight_layout()
+        save(fig, name)
+    return names
+
+
+register_study_kind("panel", PanelStudyConfig, run_panel_study)
