@@ -105,13 +105,17 @@ def frozen_inputs(design: Design, unknowns) -> dict:
 
 
 def calibrate(design: Design, unknowns: dict | None = None, targets: dict | None = None,
-              held_out: dict | None = None, *, n_starts: int = 12, seed: int = 0, fd_step: float = 0.01,
+              held_out: dict | None = None, *, x0: dict | None = None, n_starts: int = 12, seed: int = 0,
+              fd_step: float = 0.01,
               max_iterations: int = 15, processes: int | None = None, quiet: bool = False) -> CalibrationResult:
     """Fit ``unknowns`` (dotted paths → bounds) so that the design's metrics match ``targets``.
 
     Defaults: the paper's steady working condition — unknowns panel slack, panel thickness and the
     eccentric moment; fitted figures 26.32 mm (``panel_max_displacement_m``), 48.4 g and 102.5 kPa
     mid-span; held out the 2.194 m/s maximum velocity and the 263.2 kPa edge stress.
+
+    The starts are ``x0`` (default: the design's own values, clipped to the bounds) and ``n_starts − 1``
+    Latin-hypercube points drawn with ``seed``.
     """
     unknowns = dict(DEFAULT_UNKNOWNS if unknowns is None else unknowns)
     targets = dict(PAPER_PANEL_TARGETS if targets is None else targets)
@@ -155,7 +159,11 @@ def calibrate(design: Design, unknowns: dict | None = None, targets: dict | None
         return recs
 
     # starting points: the design's own values plus a Latin hypercube over the bounds
-    p0 = np.clip([float(get_path(design, n)) for n in names], lo, hi)
+    x0 = {} if x0 is None else dict(x0)
+    unknown_x0 = set(x0) - set(names)
+    if unknown_x0:
+        raise ParameterError("x0", sorted(unknown_x0), f"start values of the unknowns ({', '.join(names)})")
+    p0 = np.clip([float(x0.get(n, get_path(design, n))) for n in names], lo, hi)
     lhs = qmc.scale(qmc.LatinHypercube(d=len(names), seed=seed).random(max(n_starts - 1, 0)), lo, hi) if n_starts > 1 else np.empty((0, len(names)))
     starts = np.vstack([p0[None, :], lhs])
     recs = run(starts)

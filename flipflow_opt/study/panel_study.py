@@ -101,8 +101,10 @@ def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | 
     cal = None
     prog.step("calibration" if c.enabled else "calibration disabled: configured design used as is")
     if c.enabled:
+        # starts: the centre of the bounds plus a seeded Latin hypercube (independent of the calibrated
+        # constants that Design.from_paper() carries, so the study reproduces them)
         cal = calibrate(design, {k: tuple(v) for k, v in c.unknowns.items()}, dict(c.targets), dict(c.held_out),
-                        n_starts=c.n_starts, seed=cfg.study.seed, fd_step=c.fd_step, max_iterations=c.max_iterations,
+                        x0={k: 0.5 * (v[0] + v[1]) for k, v in c.unknowns.items()}, n_starts=c.n_starts, seed=cfg.study.seed, fd_step=c.fd_step, max_iterations=c.max_iterations,
                         processes=cfg.processes, quiet=quiet)
         design = cal.design
     prog.step("calibrated point: distributions")
