@@ -77,13 +77,19 @@ def test_mesh_convergence_60_to_120(motion, reference):
 
 
 def test_cycle_cap_reports_not_converged(motion):
-    res = simulate_panel(PanelSpec(), motion, SolverSettings(max_cycles=5, min_cycles=1000))
+    # a tolerance no run can reach within the cap
+    res = simulate_panel(PanelSpec(), motion, SolverSettings(max_cycles=12, steady_tol=1e-15))
     assert res.ok
     assert res.converged is False and res.summary["converged"] is False
     assert res.period_multiple is None
-    assert res.cycles == 5
+    assert res.cycles == 12
     assert res.info["recorded_duration_s"] == pytest.approx(2 / FREQ, rel=1e-12)  # the last two periods
     assert all(math.isfinite(res.summary[k]) for k in METRICS)
+
+
+def test_a_cap_that_cannot_settle_is_an_error():
+    with pytest.raises(ParameterError, match="max_cycles"):
+        SolverSettings(max_cycles=5, min_cycles=1000)
 
 
 @pytest.mark.parametrize("n_cycles", [1, 3])
@@ -186,3 +192,14 @@ def test_pressure_from_capacity_by_hand():
         with pytest.raises(ParameterError) as exc:
             pressure_from_capacity(**args)
         assert exc.value.field == field
+
+
+def test_non_periodic_sampled_motion_runs_once_without_ramp():
+    from flipflow_opt.panel import SampledEndMotion
+
+    t = np.linspace(0.0, 0.2, 201)
+    bump = 0.002 * np.sin(np.pi * t / 0.2) ** 2
+    res = simulate_panel(PanelSpec(n_elements=20), SampledEndMotion(t, bump, 0 * t, -bump, 0 * t))
+    assert res.ok and res.cycles == 1 and res.converged is False
+    assert res.info["recorded_duration_s"] == pytest.approx(0.2, rel=1e-12)
+    assert res.summary["max_displacement_m"] > 1e-4  # the ends really moved the strip (no ramp to zero)

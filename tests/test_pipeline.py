@@ -160,7 +160,7 @@ def test_design_bad_input():
 def test_lumped_panel_mass_adds_half_to_each_frame():
     d = Design.from_paper(lump_panel_mass=True, n_panels=2)
     p = d.panel
-    add = 0.5 * 2 * (p.mass_per_area + p.pressure_pa / 9.80665) * p.width_m * p.span_m
+    add = 0.5 * 2 * (p.mass_per_area * p.reference_length_m + p.pressure_pa / 9.80665 * p.span_m) * p.width_m
     b = d.effective_body()
     assert b.m1 == pytest.approx(d.body.m1 + add) and b.m2 == pytest.approx(d.body.m2 + add)
     plain = Design.from_paper()
@@ -182,3 +182,36 @@ def test_from_paper_reproduces_the_fitted_panel_figures():
     assert rec["panel_converged"]
     assert rec["panel_max_acceleration_g"] == pytest.approx(48.4, rel=0.05)
     assert rec["panel_mid_stress_pa"] == pytest.approx(102.5e3, rel=0.05)
+
+
+def _crash_on_one(design):
+    import os
+
+    if design.exciter.m0e == 0.0222:
+        os._exit(3)  # kills the worker process
+    return evaluate(design)
+
+
+def test_a_crashing_worker_fails_only_its_own_design(monkeypatch):
+    import flipflow_opt.pipeline.batch as batch
+
+    monkeypatch.setattr(batch, "evaluate", _crash_on_one)  # inherited by the forked workers
+    ms = [0.02, 0.0222, 0.024, 0.026]
+    recs = evaluate_many([CHEAP.replace_path("exciter.m0e", m) for m in ms], processes=2, cache=None, quiet=True)
+    assert recs[1]["status"].startswith("failed: worker process died")
+    assert [r["status"] for i, r in enumerate(recs) if i != 1] == ["ok", "ok", "ok"]
+
+
+def test_startup_displacement_covers_the_passage_up_to_the_anti_resonance():
+    from flipflow_opt.body import LinearRamp, simulate_sweep
+
+    d = Design.from_paper()
+    rec = evaluate(d)
+    ramp = d.operating_hz / d.startup.ramp_rate_hz_s
+    df = simulate_sweep(d.body, d.exciter, LinearRamp(0.0, d.operating_hz, ramp), duration_s=ramp + 1.0)
+    f_anti = math.sqrt(d.body.k2x / d.body.m2) / (2 * math.pi)
+    f1 = d.body.undamped_modes_hz("x")[0]
+    sel = (df["freq_hz"] >= 0.75 * f1) & (df["freq_hz"] <= f_anti)
+    assert rec["startup_max_displacement_m"] == pytest.approx(df.loc[sel, "x1_m"].abs().max(), rel=1e-12)
+    # the lagging peak after the resonance is inside the window: the maximum is not at the window's edge
+    assert df.loc[sel, "x1_m"].abs().idxmax() < sel[sel].index.max()

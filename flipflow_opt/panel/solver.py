@@ -11,8 +11,10 @@ the limit and the period boundaries stay exact.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -95,6 +97,10 @@ class SolverSettings:
             raise ParameterError("record_hz", self.record_hz, f">= 4 × filter_hz = {4 * self.filter_hz}")
         check_positive("static_tol", self.static_tol)
         check_positive("divergence_span_factor", self.divergence_span_factor)
+        need = max(self.min_cycles, math.floor(self.ramp_cycles) + 2) + self.confirm + 2
+        if self.n_cycles is None and self.max_cycles < need:
+            raise ParameterError("max_cycles", self.max_cycles,
+                                 f">= {need} (min_cycles, ramp, confirm and two recorded periods), else no run can settle")
 
 
 def kernel_parameters(spec: PanelSpec) -> np.ndarray:
@@ -194,6 +200,9 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     t_wall = time.perf_counter()
     mode, omega, fcoef, pc_t, pc_c, period, motion = _motion_arrays(end_motion)
     if period is None:
+        if period_s is None:
+            # a non-periodic series: run it once over its duration, from the static shape, no ramp
+            settings = dataclasses.replace(settings, n_cycles=1, ramp_cycles=0.0)
         period = period_s if period_s is not None else float(pc_t[-1] - pc_t[0])
         check_positive("period_s", period)
     prm = kernel_parameters(spec)
@@ -215,8 +224,9 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     dummy1 = np.zeros(1)
     dummy2 = np.zeros((1, 1))
     no_record = (False, 1.0, dummy1, dummy2, dummy2, dummy2, dummy2, dummy2, dummy2, dummy1, dummy1)
-    snaps = []
+    snaps = deque(maxlen=3)
     passes = {1: 0, 2: 0}
+    err_prev = {1: None, 2: None}
     converged, multiple, steps, k = False, None, 0, 0
     fixed = settings.n_cycles
     cap_cycles = fixed if fixed is not None else settings.max_cycles
@@ -249,17 +259,25 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
             continue
         scale = max(np.max(np.abs(snap[: 2 * x.size] - np.concatenate([xs, ys]))), 1e-12)
         scale_v = max(np.max(np.abs(snap[2 * x.size:])), 1e-12)
+        errs = {}
         for m in (1, 2):
             if len(snaps) > m:
                 d = snap - snaps[-1 - m]
-                err = max(np.max(np.abs(d[: 2 * x.size])) / scale, np.max(np.abs(d[2 * x.size:])) / scale_v)
-                passes[m] = passes[m] + 1 if err < settings.steady_tol else 0
+                errs[m] = max(np.max(np.abs(d[: 2 * x.size])) / scale, np.max(np.abs(d[2 * x.size:])) / scale_v)
+        for m, err in errs.items():
+            prev = err_prev[m]
+            # a contracting difference (ratio rho) is still err·rho/(1 − rho) away from the limit cycle
+            rho = err / prev if prev else 0.0
+            tail = err * rho / (1.0 - rho) if rho < 1.0 else np.inf
+            ok = err < settings.steady_tol and tail < settings.steady_tol
+            if m == 2 and 1 in errs and err_prev[1] and errs[1] < 0.95 * err_prev[1]:
+                ok = False  # the one-period difference is still shrinking: not a period-2 state
+            passes[m] = passes[m] + 1 if ok else 0
+            err_prev[m] = err
         for m in (1, 2):
             if passes[m] >= settings.confirm:
                 converged, multiple = True, m
                 break
-        if len(snaps) > 3:
-            snaps.pop(0)
     # recorded periods: samples at record_hz (or every step if coarser), raw peaks over every step
     rec_dt = max(1.0 / settings.record_hz, dt)
     rec_dt = period / math.ceil(period / rec_dt)

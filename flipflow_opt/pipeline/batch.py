@@ -74,12 +74,21 @@ def evaluate_many(designs, *, processes: int | None = None, cache: EvaluationCac
             finish(k, evaluate(designs[idx[0]]))
     else:
         ctx = mp.get_context("fork") if "fork" in mp.get_all_start_methods() else mp.get_context()
+        unfinished = []
         with ProcessPoolExecutor(max_workers=min(n_proc, len(todo)), mp_context=ctx) as pool:
             futs = {pool.submit(evaluate, designs[idx[0]]): k for k, idx in todo.items()}
             for fut in as_completed(futs):
                 k = futs[fut]
                 try:
                     finish(k, fut.result())
+                except BrokenProcessPool:
+                    unfinished.append(k)
+        # a worker died: every pending design saw the broken pool, so re-run each in a process of its
+        # own; only a design that kills its own process again is failed (and not cached)
+        for k in unfinished:
+            with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as solo:
+                try:
+                    finish(k, solo.submit(evaluate, designs[todo[k][0]]).result())
                 except BrokenProcessPool as err:
                     finish(k, _failed(f"worker process died: {err}"), cacheable=False)
     return out

@@ -64,13 +64,14 @@ def _check_inputs(design, unknowns, targets, held_out):
         raise ParameterError("unknowns", unknowns, "at least one unknown with bounds")
     for name, b in unknowns.items():
         value = get_path(design, name)
-        if not isinstance(value, (int, float)) or isinstance(value, bool):
-            raise ParameterError(f"unknowns.{name}", value, "a path to a numeric field of the design")
+        if not isinstance(value, float):
+            raise ParameterError(f"unknowns.{name}", value, "a path to a real-valued (float) field of the design")
         if b is None or not hasattr(b, "__len__") or len(b) != 2:
             raise ParameterError(f"unknowns.{name}", b, "bounds (low, high)")
         lo, hi = float(b[0]), float(b[1])
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ParameterError(f"unknowns.{name}", b, "finite bounds with low < high")
+        replace_path(design, name, lo)  # an init field (not a derived property) that accepts the bound
     for group, figs in (("targets", targets), ("held_out", held_out)):
         for name, v in figs.items():
             if name not in NUMERIC_METRICS:

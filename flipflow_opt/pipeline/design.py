@@ -50,7 +50,8 @@ class Design:
     lump_panel_mass : bool
         Add the panels' and the material's mass to the frames, half to each (off by default: Table 2's
         frame masses are taken as measured, with the panels on; the material is not lumped because the
-        paper's body model carries none).
+        paper's body model carries none). The damping groups ξ, z stay the design variables, so the
+        physical dampers ``r1, r2`` derived from them follow the heavier frames.
     n_panels : int
         Number of panels whose mass is lumped (with ``lump_panel_mass``).
     """
@@ -98,7 +99,7 @@ class Design:
         if not self.lump_panel_mass:
             return self.body
         p = self.panel
-        per_panel = (p.mass_per_area + p.pressure_pa / G0) * p.width_m * p.span_m
+        per_panel = (p.mass_per_area * p.reference_length_m + p.pressure_pa / G0 * p.span_m) * p.width_m
         add = 0.5 * per_panel * self.n_panels
         return dataclasses.replace(self.body, m1=self.body.m1 + add, m2=self.body.m2 + add)
 

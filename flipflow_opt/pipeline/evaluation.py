@@ -84,14 +84,20 @@ def body_metrics(design: Design, body, r) -> dict:
 
 def startup_max_displacement(design: Design, body) -> float:
     """Largest |x1| of a start-up sweep (linear ramp from rest to the operating frequency, then one
-    second at it) while the excitation frequency is within ``±rel_band`` of the first undamped mode;
-    the whole sweep if the operating frequency stays below that window."""
+    second at it) while passing through the first resonance: from the time the excitation frequency
+    enters ``(1 − rel_band)·f1`` (f1 the first undamped mode) until it reaches the fixed frame's
+    anti-resonance ``sqrt(k2x/m2)/2π`` (or the end of the ramp), so that the peak that lags behind the
+    resonance is included; the whole sweep if the operating frequency stays below that window."""
     s = design.startup
     f_op = design.operating_hz
     ramp = f_op / s.ramp_rate_hz_s
     df = simulate_sweep(body, design.exciter, LinearRamp(0.0, f_op, ramp), duration_s=ramp + 1.0, sample_hz=s.sample_hz)
     f1 = body.undamped_modes_hz("x")[0]
-    near = np.abs(df["freq_hz"].to_numpy() - f1) <= s.rel_band * f1
+    f_anti = body.p2_rad_s("x") / (2 * math.pi)
+    f = df["freq_hz"].to_numpy()
+    t = df["t_s"].to_numpy()
+    start = (1.0 - s.rel_band) * f1
+    near = (f >= start) & ((f <= f_anti) | (t <= ramp) & (f_anti <= start))
     x1 = np.abs(df["x1_m"].to_numpy())
     return float(x1[near].max() if near.any() else x1.max())
 
@@ -116,7 +122,7 @@ def evaluate(design: Design) -> dict:
         rec = {m: None for m in METRICS}
         rec.update(body_metrics(design, body, r))
         rec["startup_max_displacement_m"] = (startup_max_displacement(design, body) if design.startup.enabled
-                                             else float("nan"))
+                                             else None)
         res = simulate_panel(design.panel, motion, design.solver)
     except Exception as err:  # noqa: BLE001 - any failure of the models is a failed design
         return _failed(f"{type(err).__name__}: {err}".splitlines()[0] + _where(err))

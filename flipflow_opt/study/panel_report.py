@@ -16,12 +16,15 @@ _PAPER_REDUCTION = {"xi": {"panel_max_acceleration_g": 11.8, "panel_max_stress_p
                           "panel_max_acceleration_g": 5.1, "panel_max_stress_pa": 0.5}}
 
 
-def _reduction(df, col) -> dict:
-    ok = df[df["status"] == "ok"].sort_values(col)
+def _reduction(df, col) -> tuple[dict, str]:
+    """Reduction [%] of each maximum from the lowest to the highest value of ``col`` over the settled
+    runs, and the interval actually used."""
+    ok = df[(df["status"] == "ok") & (df["panel_converged"] == True)].sort_values(col)  # noqa: E712
     if len(ok) < 2:
-        return {}
+        return {}, "n/a (fewer than two settled runs)"
     first, last = ok.iloc[0], ok.iloc[-1]
-    return {m: 100.0 * (float(first[m]) - float(last[m])) / float(first[m]) for m in _SENS}
+    return ({m: 100.0 * (float(first[m]) - float(last[m])) / float(first[m]) for m in _SENS},
+            f"{first[col]:g}→{last[col]:g}, {len(ok)} settled runs")
 
 
 def _fmt(v, scale=1.0, digits=4):
@@ -61,7 +64,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
         lines += [
             "## Calibration", "",
             f"Least squares on relative residuals from the best of {len(cal.starts)} starting points "
-            f"({cal.n_evaluations} evaluations; {cal.message}). The 26.32 mm is compared with "
+            f"({cal.n_evaluations} evaluations; {cal.message}; success: {cal.success}). The 26.32 mm is compared with "
             "`panel_max_displacement_m`, the largest displacement from the static loaded shape: the paper's Fig 10a "
             "is the displacement field of an explicit dynamic run that starts from the installed, loaded panel, so "
             "it measures motion about the loaded shape and not the static sag, which `panel_max_deflection_m` "
@@ -86,14 +89,23 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
     lines += ["## Calibrated point", "",
               markdown_table([{"metric": k, "value": _fmt(v) if not isinstance(v, (bool, str)) else str(v)}
                               for k, v in point_rec.items()]), ""]
-    red_xi, red_z = _reduction(sweep_xi, "xi_x"), _reduction(sweep_z, "z_x")
+    (red_xi, span_xi), (red_z, span_z) = _reduction(sweep_xi, "xi_x"), _reduction(sweep_z, "z_x")
     sens_rows = []
     for m in _SENS:
-        sens_rows.append({"metric": m, "model ξ 0.03→0.20 [%]": _fmt(red_xi.get(m), digits=3),
+        sens_rows.append({"metric": m, f"model ξ {span_xi} [%]": _fmt(red_xi.get(m), digits=3),
                           "paper ξ [%]": _PAPER_REDUCTION["xi"].get(m, ""),
-                          "model z 10→25 [%]": _fmt(red_z.get(m), digits=3), "paper z [%]": _PAPER_REDUCTION["z"].get(m, "")})
-    acc_falls_xi = red_xi.get("panel_max_acceleration_g", np.nan) > 0
-    stress_least = (abs(red_xi.get("panel_max_stress_pa", np.nan)) < min(abs(red_xi.get(m, np.inf)) for m in _SENS[:3]))
+                          f"model z {span_z} [%]": _fmt(red_z.get(m), digits=3), "paper z [%]": _PAPER_REDUCTION["z"].get(m, "")})
+    acc_red = red_xi.get("panel_max_acceleration_g")
+    acc_text = "n/a" if acc_red is None else ("falls" if acc_red > 0 else "does not fall")
+    stress_red = red_xi.get("panel_max_stress_pa")
+    if stress_red is None:
+        stress_text = "n/a"
+    else:
+        least = abs(stress_red) < min(abs(red_xi[m]) for m in _SENS[:3])
+        stress_text = f"changes by {stress_red:.3g} % over ξ, {'the least' if least else 'not the least'} sensitive of the maxima"
+    n_failed = int((sweep_xi["status"] != "ok").sum() + (sweep_z["status"] != "ok").sum())
+    n_unsettled = int(((sweep_xi["status"] == "ok") & (sweep_xi["panel_converged"] == False)).sum()  # noqa: E712
+                      + ((sweep_z["status"] == "ok") & (sweep_z["panel_converged"] == False)).sum())  # noqa: E712
     lines += [
         "## Damping sweeps", "",
         "Reduction of each maximum from the lowest to the highest damping value (positive: it falls), paper "
@@ -101,16 +113,14 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
         "regressions study), figures `sweep_xi`, `sweep_z`, `distributions_xi`, `distributions_z`.", "",
         markdown_table(sens_rows), "",
         f"- Paper: \"accelerations of the screen panel can be effectively adjusted by the damping ratio\" — model: "
-        f"the maximum acceleration {'falls' if acc_falls_xi else 'does not fall'} from ξ = 0.03 to 0.20 "
-        f"({_fmt(red_xi.get('panel_max_acceleration_g'), digits=3)} %).",
-        f"- Paper: \"low sensitivities of maximum stresses\" (1.2 % over ξ) — model: the maximum stress changes by "
-        f"{_fmt(red_xi.get('panel_max_stress_pa'), digits=3)} % over ξ, "
-        f"{'the least' if stress_least else 'not the least'} sensitive of the maxima.",
+        f"the maximum acceleration {acc_text} over ξ ({_fmt(acc_red, digits=3)} %).",
+        f"- Paper: \"low sensitivities of maximum stresses\" (1.2 % over ξ) — model: the maximum stress {stress_text}.",
         "- Paper (held out): 39 g at ξ = 0.03 and 32 g at ξ = 0.2 on the mid-section (−18 %; its text says 11.8 %) — "
         f"model: {_fmt(_at(sweep_xi, 'xi_x', 0.03, 'panel_max_acceleration_g'), digits=3)} g and "
         f"{_fmt(_at(sweep_xi, 'xi_x', 0.2, 'panel_max_acceleration_g'), digits=3)} g.",
-        f"- Runs that did not settle to a periodic state: {int((sweep_xi['panel_converged'] == False).sum() + (sweep_z['panel_converged'] == False).sum())} "  # noqa: E712
-        "of the sweep points (marked in the figures).", "",
+        f"- Sweep points that failed: {n_failed}; that did not settle to a periodic state: {n_unsettled} (marked in "
+        "the figures, left out of the reductions above). The sweeps set the y groups equal to the x ones "
+        "(ξy = ξx, zy = zx, as the paper's working condition).", "",
         "## Operating frequency", "",
         "The steady response is very sensitive to the operating frequency between the fixed frame's "
         "anti-resonance (~12.5 Hz) and the second mode (~13.7 Hz):", "",

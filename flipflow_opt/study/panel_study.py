@@ -22,7 +22,7 @@ from flipflow_opt.pipeline.calibrate import DEFAULT_UNKNOWNS, PAPER_PANEL_HELD_O
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS, end_motion
 from flipflow_opt.reference import TABLE3
 from flipflow_opt.study import plots
-from flipflow_opt.study.config import ConfigModel, StudyConfig, config_error, register_study_kind
+from flipflow_opt.study.config import ConfigModel, StudyConfig, config_error, register_study_kind, with_key_prefix
 from flipflow_opt.study.output import Progress, staged_output_dir, write_json
 from flipflow_opt.study.provenance import provenance
 
@@ -65,7 +65,15 @@ class PanelStudyConfig(StudyConfig):
     processes: int | None = Field(default=None, ge=1, le=256)
 
     def check_physics(self) -> None:
-        self.machine.build_design()
+        design = self.machine.build_design()
+        s = self.sweeps
+        for key, values in (("sweeps.xi_values", s.xi_values), ("sweeps.distribution_xi", s.distribution_xi),
+                            ("sweeps.z_values", s.z_values), ("sweeps.distribution_z", s.distribution_z)):
+            field_name, other, other_value = (("xi_x", "z_x", s.z_for_xi) if "xi" in key else ("z_x", "xi_x", s.xi_for_z))
+            for i, v in enumerate(values):
+                with_key_prefix(f"{key}[{i}]", lambda v=v: sweep_designs(design, [v], field_name, other, other_value))
+        for i, f in enumerate(self.frequency.values_hz):
+            with_key_prefix(f"frequency.values_hz[{i}]", lambda f=f: dataclasses.replace(design, operating_hz=f))
         c = self.calibration
         for name, b in c.unknowns.items():
             if len(b) != 2 or not b[0] < b[1]:
@@ -86,9 +94,18 @@ def table3_eccentric_moment(body: ScreenBody) -> float:
     return TABLE3["experiment"]["fixed_g"][0] / float(tab["acc_fixed_g"].iloc[0])
 
 
-def _sweep_designs(design, values, field_name, other_name, other_value):
-    return [dataclasses.replace(design, body=dataclasses.replace(design.body, **{field_name: v, other_name: other_value}))
-            for v in values]
+def sweep_designs(design, values, field_name, other_name, other_value):
+    """Designs with the x damping group ``field_name`` (``xi_x`` or ``z_x``) set to each value and
+    ``other_name`` to ``other_value``; the y groups follow x (``xi_y = xi_x``, ``z_y = z_x``: the
+    paper's ξx = ξy, zx = zy of sect. IV.B)."""
+    if design.body.shear_x is not None:
+        raise config_error("machine.body.shear_x", "fractional", "absent for ξ/z sweeps (its damping is not a ξ input)")
+    out = []
+    for v in values:
+        kw = {field_name: v, other_name: other_value}
+        kw.update({"xi_y": kw["xi_x"], "z_y": kw["z_x"]})
+        out.append(dataclasses.replace(design, body=dataclasses.replace(design.body, **kw)))
+    return out
 
 
 def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | None = None, quiet: bool = False) -> Path:
@@ -114,16 +131,16 @@ def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | 
 
     prog.step("damping sweeps")
     s = cfg.sweeps
-    xi_designs = _sweep_designs(design, s.xi_values, "xi_x", "z_x", s.z_for_xi)
-    z_designs = _sweep_designs(design, s.z_values, "z_x", "xi_x", s.xi_for_z)
+    xi_designs = sweep_designs(design, s.xi_values, "xi_x", "z_x", s.z_for_xi)
+    z_designs = sweep_designs(design, s.z_values, "z_x", "xi_x", s.xi_for_z)
     recs = evaluate_many(xi_designs + z_designs, processes=cfg.processes, quiet=quiet)
     sweep_xi = pd.DataFrame([{"xi_x": v, "z_x": s.z_for_xi, **r} for v, r in zip(s.xi_values, recs[: len(xi_designs)])])
     sweep_z = pd.DataFrame([{"xi_x": s.xi_for_z, "z_x": v, **r} for v, r in zip(s.z_values, recs[len(xi_designs):])])
 
     prog.step("distributions at several damping values")
     dists = {}
-    for label, d in ([(f"xi = {v:g}", _sweep_designs(design, [v], "xi_x", "z_x", s.z_for_xi)[0]) for v in s.distribution_xi]
-                     + [(f"z = {v:g}", _sweep_designs(design, [v], "z_x", "xi_x", s.xi_for_z)[0]) for v in s.distribution_z]):
+    for label, d in ([(f"xi = {v:g}", sweep_designs(design, [v], "xi_x", "z_x", s.z_for_xi)[0]) for v in s.distribution_xi]
+                     + [(f"z = {v:g}", sweep_designs(design, [v], "z_x", "xi_x", s.xi_for_z)[0]) for v in s.distribution_z]):
         dists[label] = simulate_panel(d.panel, end_motion(d)[2], d.solver)
 
     prog.step("operating-frequency sensitivity")
@@ -142,8 +159,9 @@ def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | 
                                                     "success": cal.success, "message": cal.message,
                                                     "n_evaluations": cal.n_evaluations, "frozen": cal.frozen})
         pd.DataFrame([point_rec]).to_csv(stage / "calibrated_metrics.csv", index=False)
-        point.nodes.to_csv(stage / "calibrated_nodes.csv", index=False)
-        point.elements.to_csv(stage / "calibrated_elements.csv", index=False)
+        if point.ok:
+            point.nodes.to_csv(stage / "calibrated_nodes.csv", index=False)
+            point.elements.to_csv(stage / "calibrated_elements.csv", index=False)
         sweep_xi.to_csv(stage / "sweep_xi.csv", index=False)
         sweep_z.to_csv(stage / "sweep_z.csv", index=False)
         freq.to_csv(stage / "frequency_sensitivity.csv", index=False)
@@ -174,7 +192,7 @@ def _figures(stage, point, dists, sweep_xi, sweep_z, freq) -> list[str]:
         fig = Figure(figsize=(12, 3.6))
         axes = fig.subplots(1, 3)
         for label, res in dists.items():
-            if not label.startswith(group + " "):
+            if not label.startswith(group + " ") or not res.ok:
                 continue
             axes[0].plot(res.nodes["s_m"] * 1e3, res.nodes["max_displacement_m"] * 1e3, label=label)
             axes[1].plot(res.nodes["s_m"] * 1e3, res.nodes["max_acceleration_g"], label=label)
@@ -188,6 +206,8 @@ def _figures(stage, point, dists, sweep_xi, sweep_z, freq) -> list[str]:
         fig.tight_layout()
         save(fig, f"distributions_{group}")
     # calibrated point: shapes over the recorded cycle
+    if not point.ok:
+        return names
     fig = Figure(figsize=(7, 3.5))
     ax = fig.subplots()
     h = point.history
