@@ -20,7 +20,10 @@ hints: the models are linear in all coefficients but the decay length, so for a 
 ``τ̃ ∈ [0.01, 100]`` the linear coefficients are solved by linear least squares (variable projection);
 Levenberg–Marquardt (``scipy.optimize.least_squares(method="lm")``, as in the paper) is started from up to
 three local minima of that profile and the best optimum is kept. The coefficients are then transformed
-back to the paper's form. :class:`Linear` is solved in closed form (ordinary least squares).
+back to the paper's form. Should every optimum decay so fast that the paper's amplitude at x = 0,
+``A(min x)·exp(min x/τ)``, overflows (``|min x|/τ > 700``; only for an exponential that dies out within the
+first sample), the fit is redone with a bounded trust-region solver at ``τ ≥ |min x|/700`` and flagged.
+:class:`Linear` is solved in closed form (ordinary least squares).
 
 Uncertainty: ``cov = MSR·(JᵀJ)⁻¹`` with ``J = ∂ŷ/∂θ`` at the optimum; it is computed on the scaled
 problem and mapped to the paper's coefficients by the exact linear change of variables (delta method),
@@ -82,6 +85,7 @@ __all__ = [
     "CORRELATION_LIMIT",
     "CV_MIN_N",
     "DOMAIN_RTOL",
+    "MIN_POINTS_MARGIN",
     "MODELS",
     "RELATIVE_STDERR_LIMIT",
     "TAU_SPAN_LIMIT",
@@ -365,7 +369,7 @@ class RegressionModel:
 
     @staticmethod
     def _unscale(t, c, s, ym, ys):  # pragma: no cover - interface
-        """Paper coefficients θ(θ̃) and the Jacobian ``G = ∂θ/∂θ̃`` for ``x̃ = (x−c)/s``, ``ỹ = (y−ym)/ys``."""
+        """Paper coefficients θ(θ̃) and ``G = ∂θ/∂θ̃`` for ``x̃ = (x − c)/s``, ``ỹ = (y − ym)/ys``."""
         raise NotImplementedError
 
     # --------------------------------------------------------------------------------- fitting
@@ -655,7 +659,8 @@ class RegressionModel:
         ok = self.identifiable
         coefficients = {}
         for (k, v), e in zip(self.params.items(), self.stderr.values()):
-            coefficients[k] = {"value": v, "stderr": e, "rel_stderr": e / abs(v) if v != 0 else math.inf} if ok else None
+            rel = e / abs(v) if v != 0 else math.inf
+            coefficients[k] = {"value": v, "stderr": e, "rel_stderr": rel} if ok else None
         return {
             "model": self.name,
             "equation": self.equation,

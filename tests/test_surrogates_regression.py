@@ -144,7 +144,7 @@ def test_linear_fit_statistics_against_hand_computed_ols():
     assert m.r2 == pytest.approx(1.0 - 0.107 / 39.708, rel=1e-12)  # eq 32
     assert m.msr == pytest.approx(msr, rel=1e-10)
     assert m.dof == 3
-    # OLS standard errors: se(b) = sqrt(MSR/Sxx), se(a) = sqrt(MSR·(1/n + x̄²/Sxx)), corr = −x̄/sqrt(Sxx/n + x̄²)
+    # OLS: se(b) = sqrt(MSR/Sxx), se(a) = sqrt(MSR·(1/n + x̄²/Sxx)), corr(a, b) = −x̄/sqrt(Sxx/n + x̄²)
     assert m.stderr["b"] == pytest.approx(math.sqrt(msr / 10.0), rel=1e-10)
     assert m.stderr["a"] == pytest.approx(math.sqrt(msr * (1 / 5 + 9 / 10)), rel=1e-10)
     assert m.corr[0, 1] == pytest.approx(-3.0 / math.sqrt(2.0 + 9.0), rel=1e-10)

@@ -17,7 +17,13 @@ def _coef_text(row) -> str:
     return ", ".join(f"{k} = {v:.4g} ± {stderr[k]:.2g}" for k, v in params.items())
 
 
-def write_regression_report(stage: Path, *, cfg, rows, sens_rows, reused, doe, figures, sweep_xi) -> None:
+def _counts(df) -> str:
+    ok = df["status"] == "ok"
+    unsettled = ok & (df["panel_converged"].astype(str) == "False")
+    return f"{int(ok.sum())} of {len(df)} runs ok, {int(unsettled.sum())} of them not settled"
+
+
+def write_regression_report(stage: Path, *, cfg, rows, sens_rows, reused, doe, figures, sweep_xi, sweep_z) -> None:
     """Write ``report.md`` into ``stage``."""
     lines = [f"# Regressions and sensitivities vs Tang 2020 (study `{cfg.study.name or 'tang2020_regressions'}`)", "",
              cfg.study.description or "", "",
@@ -28,7 +34,9 @@ def write_regression_report(stage: Path, *, cfg, rows, sens_rows, reused, doe, f
              "The paper's forms: eq (30) `y0 + A1·exp(−x/τ1)` against ξ and eq (31) `p1·exp(−x/p2) + p3 + p4·x` "
              "against z for displacement, velocity and acceleration, linear for the stress; Levenberg–Marquardt on "
              "centred, scaled x. `best form` is the AICc ranking over all candidate forms (with cross-validation "
-             "when n ≥ 10). Coefficients are shown only where the data identify them.", "",
+             "when n ≥ 10). Coefficients are shown only where the data identify them. The fits use every run that "
+             f"did not fail (ξ sweep: {_counts(sweep_xi)}; z sweep: {_counts(sweep_z)}); a run that did not settle "
+             "to a periodic state reports the maxima of its last two periods, so its point is noisier.", "",
              markdown_table([{"sweep": r["sweep"], "metric": r["metric"], "form": r["form"], "n": r["n"],
                               "R²": r["r2"], "RSS": r["rss"], "MSR": r["msr"], "coefficients": _coef_text(r),
                               "best form": r["best_form"]} for r in rows]), "",

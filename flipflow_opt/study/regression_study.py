@@ -115,7 +115,7 @@ def fit_sweep(df: pd.DataFrame, col: str, group: str) -> tuple[list[dict], dict]
                      "msr": model.msr, "identifiable": model.identifiable, "flags": "; ".join(model.flags),
                      "params": json.dumps({k: (None if not model.identifiable else v) for k, v in model.params.items()}),
                      "stderr": json.dumps({k: (None if not model.identifiable else v) for k, v in model.stderr.items()}),
-                     "best_form": choice.winner, "why": choice.reason, "summary": json.dumps(summ, default=str)})
+                     "best_form": choice.winner.name, "why": choice.reason, "summary": json.dumps(summ, default=str)})
     return rows, fitted
 
 
@@ -210,7 +210,7 @@ def run_regression_study(cfg: RegressionStudyConfig, out_dir: Path, *, config_pa
             pd.DataFrame({"variable": doe_out["names"], "S1": sob.S1, "S1_conf": sob.S1_conf, "ST": sob.ST,
                           "ST_conf": sob.ST_conf}).to_csv(stage / "sobol.csv", index=False)
         write_regression_report(stage, cfg=cfg, rows=rows_xi + rows_z, sens_rows=sens_rows, reused=reused,
-                                doe=doe_out, figures=figs, sweep_xi=sweep_xi)
+                                doe=doe_out, figures=figs, sweep_xi=sweep_xi, sweep_z=sweep_z)
         write_json(stage / "provenance.json", provenance(cfg, config_path, extra={"reused_sweeps": reused}))
     return out_dir
 
