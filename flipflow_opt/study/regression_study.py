@@ -165,7 +165,7 @@ def run_regression_study(cfg: RegressionStudyConfig, out_dir: Path, *, config_pa
             sens_rows.append({"sweep": group, "metric": metric, "max_reduction_data_pct": float(np.max(red)),
                               "reduction_at_end_data_pct": float(red[-1]),
                               "max_reduction_fit_pct": float(np.max(100 * (yf[0] - yf) / yf[0])),
-                              "paper_max_reduction_pct": PAPER_REDUCTION[group].get(metric),
+                              "paper_max_reduction_pct": PAPER_REDUCTION[group].get(metric, ""),
                               "elasticity_at_low": float(el[0]), "elasticity_at_high": float(el[-1])})
 
     doe_out = None
@@ -186,7 +186,7 @@ def run_regression_study(cfg: RegressionStudyConfig, out_dir: Path, *, config_pa
         dtab = pd.DataFrame([{**{n: float(v) for n, v in zip(names, row)}, **r} for row, r in zip(X, drecs)])
         good = (dtab["status"] == "ok") & (dtab["panel_converged"] == True)  # noqa: E712
         Xg, yg = dtab.loc[good, names].to_numpy(float), dtab.loc[good, cfg.doe.metric].to_numpy(float)
-        gp = GaussianProcess.fit(Xg, yg, seed=cfg.study.seed)
+        gp = GaussianProcess.fit(Xg, yg, seed=cfg.study.seed, domain=bounds)  # validity: the DOE box
         cv = gp.cross_validate()
         sob = sobol_indices(lambda A: gp.predict(A, strict=False), bounds, cfg.doe.sobol_n, seed=cfg.study.seed,
                             n_bootstrap=cfg.doe.n_bootstrap)
