@@ -227,7 +227,8 @@ def _body_kw(body):
 
 # ------------------------------------------------------------------------------------------------ run
 
-def run_body_study(cfg: BodyStudyConfig, out_dir: Path, *, config_path: str | None = None, quiet: bool = False) -> Path:
+def run_body_study(cfg: BodyStudyConfig, out_dir: Path, *, config_path: str | None = None,
+                   quiet: bool = False, **_options) -> Path:
     """Run the body study and write its tables, figures, report and provenance to ``out_dir``."""
     from flipflow_opt.study.body_report import write_report
 

@@ -31,13 +31,40 @@ def cmd_validate(args) -> int:
 
 
 def cmd_run(args) -> int:
-    """Run a study and write ``results/NAME/``."""
+    """Run a study and write ``results/NAME/`` (an optimisation study resumes to its budget)."""
+    from flipflow_opt.study.optimise_study import NoFeasibleDesign, RunOptions
+
     cfg = load_config(args.config)
     kind = study_kinds()[cfg.study.kind]
-    out_dir = Path(args.results_dir) / _study_name(args, cfg)
-    path = kind.run(cfg, out_dir, config_path=str(args.config), quiet=args.quiet)
+    out_dir = Path(args.out) / _study_name(args, cfg)
+    if args.jobs < 1:
+        raise ParameterError("--jobs", args.jobs, ">= 1")
+    if args.n_trials is not None and args.n_trials < 1:
+        raise ParameterError("--n-trials", args.n_trials, ">= 1")
+    extra = {}
+    if cfg.study.kind == "optimise":
+        extra["options"] = RunOptions(storage=args.storage, n_trials=args.n_trials, jobs=args.jobs,
+                                      force_new=args.force_new)
+    elif args.storage or args.n_trials or args.jobs != 1 or args.force_new:
+        print(f"flipflow: note: --storage/--n-trials/--jobs/--force-new apply to optimisation studies only; "
+              f"ignored for study kind {cfg.study.kind!r}", file=sys.stderr)
+    try:
+        path = kind.run(cfg, out_dir, config_path=str(args.config), quiet=args.quiet, **extra)
+    except NoFeasibleDesign as err:
+        print(f"flipflow: {err}", file=sys.stderr)
+        return EXIT_FAILED
     if not args.quiet:
         print(f"results written to {path}", file=sys.stderr)
+    return EXIT_OK
+
+
+def cmd_report(args) -> int:
+    """Rebuild an optimisation study's outputs from its storage."""
+    from flipflow_opt.study.optimise_study import rebuild_report
+
+    path = rebuild_report(args.name, out=args.out, storage=args.storage, quiet=args.quiet)
+    if not args.quiet:
+        print(f"outputs rebuilt in {path}", file=sys.stderr)
     return EXIT_OK
 
 
@@ -51,9 +78,22 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run a study from a TOML config")
     run.add_argument("config", help="study config file (TOML)")
     run.add_argument("--name", default=None, help="study name (default: study.name, else the file's stem)")
-    run.add_argument("--results-dir", default="results", help="parent folder of the study's results (default: results)")
+    run.add_argument("--out", "--results-dir", dest="out", default="results",
+                     help="parent folder of the study's results (default: results)")
+    run.add_argument("--storage", default=None, help="Optuna storage URL (default: a journal file in the results folder)")
+    run.add_argument("--n-trials", type=int, default=None, help="trial budget (default: method.n_trials)")
+    run.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
+    run.add_argument("--force-new", action="store_true",
+                     help="start afresh when the stored study has another problem (the old one is kept, suffixed)")
     run.add_argument("--quiet", action="store_true", help="no progress output")
     run.set_defaults(func=cmd_run)
+
+    rep = sub.add_parser("report", help="rebuild an optimisation study's outputs from its storage")
+    rep.add_argument("name", help="study name")
+    rep.add_argument("--out", default="results", help="parent folder of the study's results (default: results)")
+    rep.add_argument("--storage", default=None, help="Optuna storage URL (default: the study's journal file)")
+    rep.add_argument("--quiet", action="store_true", help="no progress output")
+    rep.set_defaults(func=cmd_report)
 
     val = sub.add_parser("validate", help="check a config file without running it")
     val.add_argument("config", help="study config file (TOML)")

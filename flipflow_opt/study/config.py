@@ -126,6 +126,7 @@ class SolverConfig(ConfigModel):
     filter_hz: float | None = None
     filter_order: int | None = None
     record_hz: float | None = None
+    n_cycles: int | None = None
 
     def overrides(self) -> dict:
         """The fields that are set."""

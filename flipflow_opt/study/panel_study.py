@@ -108,7 +108,8 @@ def sweep_designs(design, values, field_name, other_name, other_value):
     return out
 
 
-def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | None = None, quiet: bool = False) -> Path:
+def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | None = None,
+                   quiet: bool = False, **_options) -> Path:
     """Run the panel study and write its outputs to ``out_dir``."""
     from flipflow_opt.study.panel_report import write_panel_report
 

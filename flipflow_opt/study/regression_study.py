@@ -120,7 +120,7 @@ def fit_sweep(df: pd.DataFrame, col: str, group: str) -> tuple[list[dict], dict]
 
 
 def run_regression_study(cfg: RegressionStudyConfig, out_dir: Path, *, config_path: str | None = None,
-                         quiet: bool = False) -> Path:
+                         quiet: bool = False, **_options) -> Path:
     """Run the regressions study and write its outputs to ``out_dir``."""
     from surrogates import GaussianProcess, latin_hypercube, percentage_reduction, sobol_indices
 

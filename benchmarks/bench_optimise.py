@@ -1,0 +1,89 @@
+"""Full-model evaluations that TPE, NSGA-II and random search need to come within 1 % of the grid optimum
+on the two-variable test problem (k2x, operating frequency, panel stress <= 500 kPa; 20 elements,
+10 cycles), and study throughput with --jobs 1 and --jobs 2.
+
+Run: python benchmarks/bench_optimise.py [--seeds 1 2 3] [--budget 150]
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from _common import machine_info
+
+from flipflow_opt.pipeline import evaluate_many
+from flipflow_opt.study.config import load_config, parse_config
+from flipflow_opt.study.optimise_study import RunOptions, run_optimise_study
+
+TWO = Path(__file__).resolve().parents[1] / "tests" / "data" / "two_variable.toml"
+
+
+def grid_optimum(n: int = 25) -> float:
+    pb = load_config(TWO).build_problem()
+    K, F = np.linspace(50_000, 62_000, n), np.linspace(13.0, 13.5, n)
+    recs = evaluate_many([pb.design({"k2x": k, "operating_hz": f}) for k in K for f in F], processes=2, quiet=True)
+    acc = np.array([r["panel_max_acceleration_g"] for r in recs])
+    st = np.array([r["panel_max_stress_pa"] for r in recs])
+    return float(np.max(np.where(st <= 500_000.0, acc, -np.inf)))
+
+
+def evaluations_to_target(method: str, seed: int, budget: int, target: float, root: Path) -> tuple[int | None, float]:
+    d = load_config(TWO).model_dump(mode="json")
+    d["method"].update(name=method, n_trials=budget)
+    d["study"].update(seed=seed, name=f"{method}{seed}")
+    out = run_optimise_study(parse_config(d, "bench"), root / f"{method}{seed}", quiet=True)
+    df = pd.read_csv(out / "trials.csv").sort_values("trial")
+    vals = np.where(df["feasible"], df["panel_max_acceleration_g"], -np.inf)
+    hit = np.flatnonzero(np.maximum.accumulate(vals) >= 0.99 * target)
+    return (int(hit[0]) + 1 if hit.size else None), float(vals.max())
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
+    ap.add_argument("--budget", type=int, default=150)
+    ap.add_argument("--throughput-trials", type=int, default=40)
+    args = ap.parse_args(argv)
+    print(machine_info())
+    target = grid_optimum()
+    print(f"grid optimum (25 x 25, stress <= 500 kPa): {target:.3f} g; 1 % target {0.99 * target:.3f} g")
+    root = Path(tempfile.mkdtemp(prefix="bench-opt-"))
+    med = {}
+    try:
+        for method in ("tpe", "nsga2", "random"):
+            counts = []
+            for s in args.seeds:
+                n, best = evaluations_to_target(method, s, args.budget, target, root)
+                counts.append(n)
+                print(f"{method:7s} seed {s}: {'not reached' if n is None else f'{n:4d} evaluations'} "
+                      f"(best {best:.3f} g in {args.budget})")
+            reached = [c if c is not None else args.budget + 1 for c in counts]
+            med[method] = float(np.median(reached))
+            print(f"{method:7s} median evaluations to the target: {med[method]:.0f}"
+                  f"{' (> budget counts as budget + 1)' if None in counts else ''}")
+        for method in ("tpe", "nsga2"):
+            ratio = med[method] / med["random"]
+            print(f"{method} / random: {ratio:.2f} (goal <= 0.33: {'met' if ratio <= 1 / 3 else 'NOT met'})")
+        cfg = load_config(TWO)
+        rates = {}
+        for jobs in (1, 2):
+            out = root / f"jobs{jobs}"
+            t0 = time.perf_counter()
+            run_optimise_study(cfg, out, quiet=True, options=RunOptions(n_trials=args.throughput_trials, jobs=jobs))
+            rates[jobs] = args.throughput_trials / (time.perf_counter() - t0)
+            print(f"--jobs {jobs}: {rates[jobs]:.2f} trials/s")
+        print(f"throughput ratio jobs 2 / jobs 1: {rates[2] / rates[1]:.2f}x")
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,6 @@
+"""Optimisation of designs: the problem contract and Optuna studies (TPE, NSGA-II, random, grid)."""
+
+from flipflow_opt.optimise.problem import ALIASES, Constraint, Objective, Problem, Variable
+from flipflow_opt.optimise.runner import METHODS, MethodSpec, counted, run_study
+
+__all__ = ["ALIASES", "METHODS", "Constraint", "MethodSpec", "Objective", "Problem", "Variable", "counted", "run_study"]

@@ -1,0 +1,266 @@
+"""Outputs of an optimisation study, rebuilt from its storage: trials, best design, Pareto set, plots,
+report and provenance (``flipflow run`` writes them at the end, ``flipflow report`` again later)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+from optuna.trial import TrialState
+
+from flipflow_opt.optimise.runner import derived_seed
+from flipflow_opt.pipeline import evaluate_many
+from flipflow_opt.study import plots
+from flipflow_opt.study.output import write_json
+from flipflow_opt.study.plots import markdown_table
+from flipflow_opt.study.provenance import provenance
+
+
+def trials_table(cfg, study) -> pd.DataFrame:
+    """Every trial: parameters, all metrics, constraint values, feasibility, state, reason, duration."""
+    problem = cfg.build_problem()
+    labels = problem.constraint_labels()
+    rows = []
+    for t in study.get_trials(deepcopy=False):
+        row = {"trial": t.number, "state": t.state.name}
+        row.update({f"param_{v.name}": t.params.get(v.name) for v in problem.variables})
+        rec = t.user_attrs.get("metrics") or {}
+        row.update({k: v for k, v in rec.items()})
+        cons = t.user_attrs.get("constraints")
+        for i, lab in enumerate(labels):
+            row[f"constraint[{lab}]"] = cons[i] if cons else None
+        row["feasible"] = bool(t.state == TrialState.COMPLETE and cons is not None and all(c <= 0 for c in cons))
+        row["reason"] = ("stale: left running by a killed process" if t.user_attrs.get("stale")
+                         else t.user_attrs.get("fail_reason", ""))
+        row["duration_s"] = t.user_attrs.get("duration_s")
+        row["code_version"] = t.user_attrs.get("code_version")
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _pareto_mask(a: np.ndarray) -> np.ndarray:
+    """Non-dominated rows of ``a`` (all columns to be minimised)."""
+    keep = np.ones(len(a), dtype=bool)
+    for i in range(len(a)):
+        if keep[i]:
+            dominated = np.all(a <= a[i], axis=1) & np.any(a < a[i], axis=1)
+            if dominated.any():
+                keep[i] = False
+    return keep
+
+
+def _axes(cfg):
+    """(x metric, x direction, y metric, y direction) of the Pareto front."""
+    o = cfg.objectives
+    if len(o) > 1:
+        return o[1].metric, o[1].direction, o[0].metric, o[0].direction
+    x = cfg.constraints[0].metric if cfg.constraints else "panel_max_stress_pa"
+    return x, "minimize", o[0].metric, o[0].direction
+
+
+def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=False) -> bool:
+    """Write every output into ``out_dir`` (each file replaced atomically); returns whether a feasible
+    design exists."""
+    problem = cfg.build_problem()
+    df = trials_table(cfg, study)
+    o0 = cfg.objectives[0]
+    feas = df[df["feasible"]] if len(df) else df
+    best = None
+    if len(feas):
+        idx = feas[o0.metric].astype(float).idxmax() if o0.direction == "maximize" else feas[o0.metric].astype(float).idxmin()
+        best = df.loc[idx]
+    xm, xd, ym, yd = _axes(cfg)
+    pareto = pd.DataFrame()
+    if len(feas):
+        a = np.column_stack([feas[xm].astype(float) * (1 if xd == "minimize" else -1),
+                             feas[ym].astype(float) * (1 if yd == "minimize" else -1)])
+        pareto = feas[_pareto_mask(a)].sort_values(xm)
+    # the paper's design and the drift sensitivity of the best design
+    extra = [problem.base]  # the paper's design (the machine's base) on the study's model settings
+    drift_labels = []
+    if best is not None:
+        bd = problem.design({v.name: float(best[f"param_{v.name}"]) for v in problem.variables})
+        for name in ("xi_x", "z_x"):
+            for f in (0.8, 1.2):
+                d = bd.replace_path(f"body.{name}", getattr(bd.body, name) * f)
+                y = name.replace("_x", "_y")
+                d = d.replace_path(f"body.{y}", getattr(d.body, name))  # the y group drifts with x
+                extra.append(d)
+                drift_labels.append(f"{name} × {f:g}")
+    recs = evaluate_many(extra, processes=min(2, os.cpu_count() or 1), quiet=True)
+    paper_rec, drift_recs = recs[0], recs[1:]
+    stage = Path(tempfile.mkdtemp(prefix=".outputs-", dir=out_dir))
+    try:
+        df.to_csv(stage / "trials.csv", index=False)
+        pareto.to_csv(stage / "pareto.csv", index=False)
+        if best is not None:
+            write_json(stage / "best.json", _best_json(problem, best))
+        _figures(stage, cfg, df, pareto, paper_rec, xm, ym)
+        _report(stage, cfg, study, df, best, pareto, paper_rec, list(zip(drift_labels, drift_recs)), storage_url)
+        seeds = {"study": cfg.study.seed, "workers": [derived_seed(cfg.study.seed, j) for j in range(4)]}
+        write_json(stage / "provenance.json", provenance(cfg, config_path, seeds=seeds,
+                                                         extra={"problem_hash": cfg.problem_hash(),
+                                                                "storage": storage_url}))
+        for p in stage.iterdir():
+            os.replace(p, out_dir / p.name)
+    finally:
+        for p in stage.iterdir():
+            p.unlink()
+        stage.rmdir()
+    return best is not None
+
+
+def _best_json(problem, best) -> dict:
+    params = {v.name: float(best[f"param_{v.name}"]) for v in problem.variables}
+    d = problem.design(params)
+    metrics = {k: (None if (isinstance(best[k], float) and np.isnan(best[k])) else best[k])
+               for k in best.index if not k.startswith(("param_", "constraint[")) and k not in ("state", "trial")}
+    return {"trial": int(best["trial"]), "params": params, "ties": {y: f"{f:g}·{x}" for y, (x, f) in problem.active_ties().items()},
+            "body": {f: getattr(d.body, f) for f in ("m1", "m2", "k1x", "k1y", "k2x", "k2y", "xi_x", "z_x", "xi_y", "z_y")},
+            "dampers_n_s_m": d.body.dampers(), "shear_loss_factor_x": best.get("shear_loss_factor_x"),
+            "operating_hz": d.operating_hz, "panel": {"slack_m": d.panel.slack_m, "thickness_m": d.panel.thickness_m},
+            "metrics": metrics}
+
+
+def _figures(stage, cfg, df, pareto, paper_rec, xm, ym):
+    ok = df[df["state"] == "COMPLETE"]
+    fig = Figure(figsize=(6.5, 4.5))
+    ax = fig.subplots()
+    inf = ok[~ok["feasible"]]
+    ax.scatter(inf[xm].astype(float), inf[ym].astype(float), c="0.7", s=14, label="infeasible")
+    fe = ok[ok["feasible"]]
+    ax.scatter(fe[xm].astype(float), fe[ym].astype(float), c="tab:blue", s=18, label="feasible")
+    if len(pareto):
+        ax.plot(pareto[xm].astype(float), pareto[ym].astype(float), "-o", c="tab:red", ms=5, label="Pareto front (feasible)")
+    for c in cfg.constraints:
+        if c.metric == xm and c.upper is not None:
+            ax.axvline(c.upper, ls="--", c="k", lw=1, label=f"limit {c.upper:g}")
+    if paper_rec.get("status") == "ok":
+        ax.scatter([paper_rec[xm]], [paper_rec[ym]], marker="*", s=160, c="gold", edgecolors="k", zorder=5,
+                   label="paper's design (the machine's base)")
+    ax.set_xlabel(xm)
+    ax.set_ylabel(ym)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    ax.set_title(f"study {cfg.study.name or ''}: trials and Pareto front", fontsize=10)
+    fig.tight_layout()
+    plots.save_figure(fig, stage / "pareto_front")
+    # convergence
+    o0 = cfg.objectives[0]
+    fig = Figure(figsize=(6.5, 3.5))
+    ax = fig.subplots()
+    vals = np.where(df["feasible"], df[o0.metric].astype(float) if o0.metric in df else np.nan, np.nan)
+    run = (np.fmax.accumulate(np.nan_to_num(vals, nan=-np.inf)) if o0.direction == "maximize"
+           else np.fmin.accumulate(np.nan_to_num(vals, nan=np.inf)))
+    run = np.where(np.isfinite(run), run, np.nan)
+    ax.plot(df["trial"], vals, "o", ms=3, c="tab:blue", label="feasible trial")
+    ax.plot(df["trial"], run, "-", c="tab:red", label="best feasible so far")
+    ax.set_xlabel("trial")
+    ax.set_ylabel(o0.metric)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    plots.save_figure(fig, stage / "convergence")
+    # parameter importance (Optuna's PED-ANOVA evaluator: no extra dependency)
+    fig = Figure(figsize=(6.5, 3.0))
+    ax = fig.subplots()
+    imp = _importances(df, cfg)
+    if imp:
+        ax.barh(list(imp), list(imp.values()), color="tab:green")
+        ax.set_xlabel(f"importance for {o0.metric} (fANOVA-style, normalised)")
+    else:
+        ax.text(0.5, 0.5, "not enough completed trials for importances", ha="center", va="center")
+    fig.tight_layout()
+    plots.save_figure(fig, stage / "importance")
+
+
+def _importances(df, cfg) -> dict:
+    """Parameter importances of the first objective over the completed trials (Optuna's fANOVA)."""
+    import optuna
+
+    problem = cfg.build_problem()
+    ok = df[df["state"] == "COMPLETE"]
+    if len(ok) < 4 or len(problem.variables) < 1:
+        return {}
+    tmp = optuna.create_study(directions=["minimize"])
+    dists = {v.name: optuna.distributions.FloatDistribution(v.low, v.high, log=v.log) for v in problem.variables}
+    for _, r in ok.iterrows():
+        tmp.add_trial(optuna.trial.create_trial(params={v.name: float(r[f"param_{v.name}"]) for v in problem.variables},
+                                                distributions=dists, value=float(r[cfg.objectives[0].metric])))
+    try:
+        return dict(optuna.importance.get_param_importances(
+            tmp, evaluator=optuna.importance.FanovaImportanceEvaluator(seed=cfg.study.seed)))
+    except Exception:  # noqa: BLE001 - too few distinct values: no importances
+        return {}
+
+
+def _fmt(v, digits=4):
+    try:
+        return f"{float(v):.{digits}g}"
+    except (TypeError, ValueError):
+        return str(v)
+
+
+def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url):
+    problem = cfg.build_problem()
+    o0 = cfg.objectives[0]
+    n_fail = int((df["state"] == "FAIL").sum()) if len(df) else 0
+    n_stale = int(df["reason"].astype(str).str.startswith("stale").sum()) if len(df) else 0
+    lines = [f"# Optimisation study `{cfg.study.name or ''}`", "", cfg.study.description or "", "",
+             "## Problem", "",
+             markdown_table([{"variable": v.name, "design path": v.path, "low": v.low, "high": v.high,
+                              "log": v.log} for v in problem.variables]), "",
+             "Ties in force: " + (", ".join(f"`{y} = {f:g}·{x}`" for y, (x, f) in problem.active_ties().items()) or "none") + ".",
+             "", "Objectives: " + ", ".join(f"{o.direction} `{o.metric}`" for o in cfg.objectives) + ". Constraints: "
+             + (", ".join(f"`{lab}`" for lab in problem.constraint_labels()) or "none") + ".", "",
+             f"Method `{cfg.method.name}`, seed {cfg.study.seed}, {len(df)} trials in storage ({n_fail} failed, of which "
+             f"{n_stale} stale), problem hash `{cfg.problem_hash()[:12]}`, storage `{storage_url}`.", ""]
+    if best is None:
+        lines += ["## Result", "", "**No feasible design was found.** Widen the variable ranges, relax the constraints "
+                  "or raise the budget (`--n-trials`).", ""]
+    else:
+        keys = [o0.metric] + [c.metric for c in cfg.constraints] + ["panel_max_stress_pa", "panel_edge_stress_pa",
+                                                                     "fixed_frame_acceleration_x_g", "r1x_n_s_m",
+                                                                     "r2x_n_s_m", "shear_loss_factor_x"]
+        keys = list(dict.fromkeys(keys))
+        rows = [{"quantity": f"param {v.name}", "best": _fmt(best[f"param_{v.name}"]),
+                 "paper design": _fmt(_paper_value(problem, v.path))} for v in problem.variables]
+        rows += [{"quantity": k, "best": _fmt(best[k]), "paper design": _fmt(paper_rec.get(k))} for k in keys]
+        margins = []
+        for c in cfg.constraints:
+            v = float(best[c.metric])
+            if c.upper is not None:
+                margins.append({"constraint": f"{c.metric} ≤ {c.upper:g}", "value": _fmt(v),
+                                "margin": f"{100 * (c.upper - v) / abs(c.upper):+.2f} %"})
+            if c.lower is not None:
+                margins.append({"constraint": f"{c.metric} ≥ {c.lower:g}", "value": _fmt(v),
+                                "margin": f"{100 * (v - c.lower) / abs(c.lower):+.2f} %"})
+        base = float(best[o0.metric])
+        drift_rows = [{"drift": lab, o0.metric: _fmt(r.get(o0.metric)),
+                       "change": (f"{100 * (float(r[o0.metric]) / base - 1):+.1f} %" if r.get("status") == "ok" else r.get("status")),
+                       "settled": r.get("panel_converged")} for lab, r in drift]
+        lines += ["## Best feasible design", "", f"Trial {int(best['trial'])} (`best.json` has the design, the physical "
+                  "dampers r1, r2 and the loss factor).", "", markdown_table(rows), "",
+                  "Constraint margins at the best design (positive: inside the limit):", "",
+                  markdown_table(margins) if margins else "none", "",
+                  "Sensitivity of the best design to ±20 % drift of the rubber damping (ageing, temperature):", "",
+                  markdown_table(drift_rows), "", f"Pareto set: {len(pareto)} feasible non-dominated trials "
+                  "(`pareto.csv`, figure `pareto_front`).", ""]
+    lines += ["## Reproduce", "", "```bash", f"flipflow run {cfg.study.name or 'CONFIG'}.toml   # resumes to the budget",
+              f"flipflow report {cfg.study.name or 'NAME'}        # rebuilds these outputs from the storage", "```", "",
+              "## Figures", "", "- `pareto_front.png` / `.svg`", "- `convergence.png` / `.svg`",
+              "- `importance.png` / `.svg`", ""]
+    (stage / "report.md").write_text("\n".join(lines), encoding="utf-8")
+
+
+def _paper_value(problem, path):
+    from flipflow_opt.pipeline.design import get_path
+
+    try:
+        return get_path(problem.base, path)
+    except ValueError:
+        return None

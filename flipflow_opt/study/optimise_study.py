@@ -1,0 +1,248 @@
+"""Study kind ``optimise``: stiffness and damping for the highest panel acceleration within limits.
+
+Config: ``[design.variables.NAME]`` (low, high, log), ``[design]`` ties and the settling rule,
+``[[objectives]]``, ``[[constraints]]``, ``[method]`` (name, n_trials and options), ``[storage]``. The
+study is keyed by a hash of the problem-defining part of the config (machine incl. solver settings,
+design variables and ties, objectives, constraints, method without its budget, seed).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import optuna
+from pydantic import Field, model_validator
+
+from flipflow_opt.optimise import Constraint, MethodSpec, Objective, Problem, Variable
+from flipflow_opt.optimise.problem import DEFAULT_TIES, resolve
+from flipflow_opt.optimise.runner import counted, fail_stale, open_storage, run_study
+from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
+from flipflow_opt.study.config import (
+    ConfigError,
+    ConfigModel,
+    StudyConfig,
+    config_error,
+    parse_config,
+    register_study_kind,
+    with_key_prefix,
+)
+from flipflow_opt.study.output import Progress
+
+
+class VariableSpec(ConfigModel):
+    """``[design.variables.NAME]``: bounds of a design variable."""
+
+    low: float
+    high: float
+    log: bool = False
+
+    @model_validator(mode="after")
+    def _bounds(self):
+        if not self.low < self.high:
+            raise ValueError(f"low = {self.low} must be < high = {self.high}")
+        if self.log and self.low <= 0:
+            raise ValueError(f"low = {self.low} must be > 0 for a log-scaled variable")
+        return self
+
+
+class DesignSection(ConfigModel):
+    """``[design]``: the variables, ties (k1y = k1x, k2y = 2·k2x, xi_y = xi_x, z_y = z_x) and whether an
+    unsettled panel is infeasible."""
+
+    variables: dict[str, VariableSpec] = Field(min_length=1)
+    ties: bool = True
+    unconverged_infeasible: bool = True
+
+
+class ObjectiveSpec(ConfigModel):
+    """``[[objectives]]``."""
+
+    metric: str
+    direction: Literal["maximize", "minimize"] = "maximize"
+
+
+class ConstraintSpec(ConfigModel):
+    """``[[constraints]]``: ``lower ≤ metric ≤ upper``."""
+
+    metric: str
+    upper: float | None = None
+    lower: float | None = None
+
+
+class MethodSection(ConfigModel):
+    """``[method]``: search method and trial budget."""
+
+    name: Literal["tpe", "nsga2", "random", "grid"] = "tpe"
+    n_trials: int = Field(default=40, ge=1, le=1_000_000)
+    n_startup_trials: int = Field(default=10, ge=1, le=10_000)
+    population_size: int = Field(default=20, ge=2, le=10_000)
+    grid_points: int = Field(default=7, ge=2, le=1000)
+
+
+class StorageSection(ConfigModel):
+    """``[storage]``: an Optuna storage URL (default: a journal file in ``results/NAME/``)."""
+
+    url: str | None = None
+
+
+class OptimiseStudyConfig(StudyConfig):
+    """Schema of ``study.kind = "optimise"``."""
+
+    design: DesignSection
+    objectives: list[ObjectiveSpec] = Field(min_length=1)
+    constraints: list[ConstraintSpec] = []
+    method: MethodSection = MethodSection()
+    storage: StorageSection = StorageSection()
+
+    def check_physics(self) -> None:
+        self.build_problem()
+
+    def build_problem(self) -> Problem:
+        """The :class:`Problem` of this config (errors name the key path)."""
+        base = self.machine.build_design()
+        variables = []
+        for name, v in self.design.variables.items():
+            variables.append(with_key_prefix(f"design.variables.{name}",
+                                             lambda n=name, v=v: Variable(n, v.low, v.high, v.log)))
+        for i, o in enumerate(self.objectives):
+            if o.metric not in NUMERIC_METRICS:
+                raise config_error(f"objectives[{i}].metric", o.metric, f"a metric name ({', '.join(NUMERIC_METRICS)})")
+        objectives = tuple(Objective(o.metric, o.direction) for o in self.objectives)
+        constraints = []
+        for i, c in enumerate(self.constraints):
+            if c.metric not in NUMERIC_METRICS:
+                raise config_error(f"constraints[{i}].metric", c.metric, f"a metric name ({', '.join(NUMERIC_METRICS)})")
+            constraints.append(with_key_prefix(f"constraints[{i}]", lambda c=c: Constraint(c.metric, c.upper, c.lower)))
+        try:
+            return Problem(base, tuple(variables), objectives, tuple(constraints),
+                           ties=dict(DEFAULT_TIES) if self.design.ties else {},
+                           unconverged_infeasible=self.design.unconverged_infeasible)
+        except ValueError as err:
+            field = getattr(err, "field", "")
+            raise ConfigError(f"design.variables.{field}: {err}") from None
+
+    def problem_hash(self) -> str:
+        """Hash of the problem-defining part (not the budget, storage or output options)."""
+        d = self.model_dump(mode="json")
+        d["method"].pop("n_trials", None)
+        part = {k: d[k] for k in ("machine", "design", "objectives", "constraints", "method")}
+        part["seed"] = d["study"]["seed"]
+        return hashlib.sha256(json.dumps(part, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+    def method_spec(self) -> MethodSpec:
+        """The search method."""
+        m = self.method
+        return MethodSpec(m.name, m.n_startup_trials, m.population_size, m.grid_points)
+
+
+class NoFeasibleDesign(RuntimeError):
+    """The study ended with no feasible design (its report says so; exit code 1)."""
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    """Command-line options of ``flipflow run`` that concern optimisation studies."""
+
+    storage: str | None = None
+    n_trials: int | None = None
+    jobs: int = 1
+    force_new: bool = False
+
+
+def default_storage(out_dir: Path) -> str:
+    """The embedded storage of a study: a journal file in its results folder."""
+    return f"journal:{Path(out_dir) / 'study.journal'}"
+
+
+def _study_names(storage) -> list[str]:
+    return [s.study_name for s in optuna.study.get_all_study_summaries(storage, include_best_trial=False)]
+
+
+def open_or_create(cfg: OptimiseStudyConfig, out_dir: Path, name: str, opts: RunOptions):
+    """Open the stored study (refusing a changed problem) or create it; returns ``(storage_url, study)``."""
+    url = opts.storage or cfg.storage.url or default_storage(out_dir)
+    storage = open_storage(url)
+    h = cfg.problem_hash()
+    if name in _study_names(storage):
+        old = optuna.load_study(study_name=name, storage=storage)
+        if old.user_attrs.get("problem_hash") != h:
+            if not opts.force_new:
+                raise ConfigError(f"the stored study {name!r} ({url}) was made by a different problem "
+                                  f"(hash {str(old.user_attrs.get('problem_hash'))[:12]} vs {h[:12]}); it is left "
+                                  "untouched: run with another --name, or --force-new to keep it under a suffixed name")
+            stamp = _dt.datetime.now().strftime("%Y%m%dT%H%M%S")
+            if url == default_storage(out_dir):
+                moved = out_dir.parent / f"{out_dir.name}.old-{stamp}"
+                shutil.move(str(out_dir), str(moved))
+                storage = open_storage(url)
+            else:
+                optuna.copy_study(from_study_name=name, from_storage=storage, to_storage=storage,
+                                  to_study_name=f"{name}.old-{stamp}")
+                optuna.delete_study(study_name=name, storage=storage)
+    if name not in _study_names(storage):
+        study = optuna.create_study(study_name=name, storage=storage, directions=cfg.build_problem().directions)
+        study.set_user_attr("problem_hash", h)
+        study.set_user_attr("config", cfg.model_dump(mode="json"))
+        study.set_user_attr("created_utc", _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+    return url, optuna.load_study(study_name=name, storage=storage)
+
+
+def run_optimise_study(cfg: OptimiseStudyConfig, out_dir: Path, *, config_path: str | None = None, quiet: bool = False,
+                       options: RunOptions | None = None) -> Path:
+    """Run or resume the study to its budget, then write its outputs."""
+    from flipflow_opt.study.optimise_report import write_outputs
+
+    opts = options or RunOptions()
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    name = out_dir.name
+    prog = Progress(total=3, quiet=quiet)
+    url, study = open_or_create(cfg, out_dir, name, opts)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    stale = fail_stale(study)
+    budget = opts.n_trials or cfg.method.n_trials
+    if cfg.method.name == "grid":
+        budget = min(budget, cfg.method.grid_points ** len(cfg.design.variables))
+    have = counted(study.get_trials(deepcopy=False))
+    prog.step(f"study {name!r}: {have} of {budget} trials finished" + (f", {stale} stale trial(s) failed" if stale else "")
+              + f"; method {cfg.method.name}, {opts.jobs} process(es)")
+    lock = str(out_dir / ".ask.lock")
+    study = run_study(cfg.build_problem(), cfg.method_spec(), storage_url=url, study_name=name, budget=budget,
+                      seed=cfg.study.seed, jobs=opts.jobs, lock_path=lock, quiet=quiet)
+    prog.step("writing tables, figures and report")
+    feasible = write_outputs(cfg, study, out_dir, config_path=config_path, storage_url=url, quiet=quiet)
+    prog.step(f"done: {counted(study.get_trials(deepcopy=False))} trials, "
+              f"{'a feasible design found' if feasible else 'NO feasible design'}")
+    if not feasible:
+        raise NoFeasibleDesign(f"no feasible design in study {name!r}: see {out_dir / 'report.md'}")
+    return out_dir
+
+
+def rebuild_report(name: str, out: str = "results", storage: str | None = None, quiet: bool = False) -> Path:
+    """``flipflow report NAME``: rebuild the outputs of a stored study without running anything."""
+    from flipflow_opt.study.optimise_report import write_outputs
+
+    out_dir = Path(out) / name
+    url = storage or default_storage(out_dir)
+    if storage is None and not (out_dir / "study.journal").is_file():
+        raise ConfigError(f"no stored study {name!r} in {out_dir} (give --out or --storage)")
+    st = open_storage(url)
+    if name not in _study_names(st):
+        raise ConfigError(f"storage {url} holds no study named {name!r}")
+    study = optuna.load_study(study_name=name, storage=st)
+    cfg = parse_config(study.user_attrs["config"], f"stored config of {name!r}")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_outputs(cfg, study, out_dir, config_path=None, storage_url=url, quiet=quiet)
+    return out_dir
+
+
+register_study_kind("optimise", OptimiseStudyConfig, run_optimise_study)
+
+__all__ = ["NoFeasibleDesign", "OptimiseStudyConfig", "RunOptions", "rebuild_report", "resolve",
+           "run_optimise_study"]

@@ -1,0 +1,167 @@
+"""Optimisation studies: methods against a dense grid, reproducibility, resume after kill -9, refusal of a
+changed problem, bad configs and exit codes, on a cheap two-variable problem (k2x, operating frequency;
+20 panel elements, 10 cycles) whose optimum is constraint-active."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from flipflow_opt.pipeline import evaluate_many
+from flipflow_opt.study.config import ConfigError, load_config, parse_config
+from flipflow_opt.study.optimise_study import RunOptions, run_optimise_study
+
+ROOT = Path(__file__).resolve().parents[1]
+TWO = ROOT / "tests" / "data" / "two_variable.toml"
+LIMIT = 500_000.0
+
+
+def _cli(*args, cwd, timeout=300):
+    return subprocess.run([sys.executable, "-m", "flipflow_opt.study.cli", *map(str, args)], capture_output=True,
+                          text=True, timeout=timeout, cwd=cwd)
+
+
+@pytest.fixture(scope="module")
+def grid_optimum():
+    """Best feasible objective of a dense 25 × 25 grid on the same model."""
+    cfg = load_config(TWO)
+    pb = cfg.build_problem()
+    K, F = np.linspace(50_000, 62_000, 25), np.linspace(13.0, 13.5, 25)
+    pts = [(k, f) for k in K for f in F]
+    recs = evaluate_many([pb.design({"k2x": k, "operating_hz": f}) for k, f in pts], processes=2, quiet=True, cache=None)
+    acc = np.array([r["panel_max_acceleration_g"] for r in recs])
+    stress = np.array([r["panel_max_stress_pa"] for r in recs])
+    feas = stress <= LIMIT
+    i = int(np.argmax(np.where(feas, acc, -np.inf)))
+    # the unconstrained optimum violates the limit: the constraint is what stops the search
+    assert stress[int(np.argmax(acc))] > LIMIT
+    return {"acc": acc[i], "stress": stress[i], "params": pts[i]}
+
+
+@pytest.mark.parametrize("method, budget", [("tpe", 120), ("nsga2", 150)])
+def test_method_reaches_the_grid_optimum_with_active_constraint(tmp_path, grid_optimum, method, budget):
+    data = load_config(TWO).model_dump(mode="json")
+    data["method"]["name"] = method
+    data["method"]["n_trials"] = budget
+    data["study"]["name"] = method
+    cfg = parse_config(data, "two")
+    out = run_optimise_study(cfg, tmp_path / method, quiet=True)
+    df = pd.read_csv(out / "trials.csv")
+    best = df[df["feasible"]].sort_values("panel_max_acceleration_g").iloc[-1]
+    assert best["panel_max_acceleration_g"] >= 0.99 * grid_optimum["acc"]
+    # the constraint is active at the optimum (within 2 % of the limit)
+    assert best["panel_max_stress_pa"] >= 0.98 * LIMIT and grid_optimum["stress"] >= 0.98 * LIMIT
+    assert (df["state"] == "COMPLETE").sum() == budget
+    bj = json.loads((out / "best.json").read_text())
+    assert bj["body"]["k2y"] == pytest.approx(2 * bj["body"]["k2x"])  # the tie
+    assert set(bj["dampers_n_s_m"]) == {"r1x", "r2x", "r1y", "r2y"}
+
+
+def _trials_without_timing(path):
+    df = pd.read_csv(path)
+    return df.drop(columns=["duration_s", "code_version"])
+
+
+def test_same_seed_same_trials_in_fresh_processes(tmp_path):
+    for name in ("a", "b"):
+        p = _cli("run", TWO, "--name", name, "--n-trials", 12, "--quiet", "--out", tmp_path, cwd=tmp_path)
+        assert p.returncode == 0, p.stderr
+    a, b = _trials_without_timing(tmp_path / "a" / "trials.csv"), _trials_without_timing(tmp_path / "b" / "trials.csv")
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_kill_minus_9_then_rerun_gives_exactly_the_budget(tmp_path):
+    cmd = [sys.executable, "-m", "flipflow_opt.study.cli", "run", str(TWO), "--name", "k", "--n-trials", "30",
+           "--out", str(tmp_path), "--quiet"]
+    proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    journal = tmp_path / "k" / "study.journal"
+    t0 = time.time()
+    while time.time() - t0 < 120:
+        if journal.is_file() and journal.read_text().count('"state": 1') >= 6:  # several trials completed
+            break
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    p = _cli("run", TWO, "--name", "k", "--n-trials", 30, "--out", tmp_path, "--quiet", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    df = pd.read_csv(tmp_path / "k" / "trials.csv")
+    counted = (df["state"] == "COMPLETE").sum() + ((df["state"] == "FAIL") & ~df["reason"].fillna("").str.startswith("stale")
+                                                   & (df["reason"].fillna("") != "")).sum()
+    assert counted == 30
+    assert df["trial"].is_unique
+    stale = df["reason"].fillna("").str.startswith("stale")
+    assert (df.loc[stale, "state"] == "FAIL").all()
+
+
+def test_changed_problem_is_refused_and_the_study_untouched(tmp_path):
+    assert _cli("run", TWO, "--name", "c", "--n-trials", 4, "--out", tmp_path, "--quiet", cwd=tmp_path).returncode == 0
+    journal = tmp_path / "c" / "study.journal"
+    before = journal.read_bytes()
+    report = (tmp_path / "c" / "report.md").read_text()
+    changed = tmp_path / "changed.toml"
+    changed.write_text(TWO.read_text().replace("upper = 500000.0", "upper = 450000.0"))
+    p = _cli("run", changed, "--name", "c", "--out", tmp_path, "--quiet", cwd=tmp_path)
+    assert p.returncode == 2 and "different problem" in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    assert journal.read_bytes() == before and (tmp_path / "c" / "report.md").read_text() == report
+    # a larger budget is not a different problem: it resumes
+    assert _cli("run", TWO, "--name", "c", "--n-trials", 6, "--out", tmp_path, "--quiet", cwd=tmp_path).returncode == 0
+    assert (pd.read_csv(tmp_path / "c" / "trials.csv")["state"] == "COMPLETE").sum() == 6
+    # --force-new keeps the old study under a suffixed name
+    p = _cli("run", changed, "--name", "c", "--n-trials", 3, "--out", tmp_path, "--quiet", "--force-new", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    old = [d for d in tmp_path.iterdir() if d.name.startswith("c.old-")]
+    assert len(old) == 1 and (old[0] / "study.journal").read_bytes().startswith(before[:200])
+
+
+def test_report_rebuilds_outputs_from_storage(tmp_path):
+    assert _cli("run", TWO, "--name", "r", "--n-trials", 5, "--out", tmp_path, "--quiet", cwd=tmp_path).returncode == 0
+    (tmp_path / "r" / "report.md").unlink()
+    trials = (tmp_path / "r" / "trials.csv").read_text()
+    p = _cli("report", "r", "--out", tmp_path, "--quiet", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert (tmp_path / "r" / "report.md").is_file() and (tmp_path / "r" / "trials.csv").read_text() == trials
+    assert _cli("report", "nope", "--out", tmp_path, cwd=tmp_path).returncode == 2
+
+
+def test_no_feasible_design_exits_1(tmp_path):
+    cfg = tmp_path / "impossible.toml"
+    cfg.write_text(TWO.read_text().replace("upper = 500000.0", "upper = 1.0"))
+    p = _cli("run", cfg, "--n-trials", 3, "--out", tmp_path, "--quiet", cwd=tmp_path)
+    assert p.returncode == 1 and "no feasible design" in p.stderr
+    assert "No feasible design" in (tmp_path / "two_variable" / "report.md").read_text()
+
+
+def test_unopenable_storage_exits_2(tmp_path):
+    p = _cli("run", TWO, "--storage", "sqlite:////nonexistent/dir/x.db", "--out", tmp_path, "--quiet", cwd=tmp_path)
+    assert p.returncode == 2 and "storage" in p.stderr
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (lambda d: d["design"]["variables"]["k2x"].update(low=80_000.0), "design.variables.k2x"),
+    (lambda d: d["design"]["variables"].update(k9x={"low": 1.0, "high": 2.0}), "k9x"),
+    (lambda d: d["objectives"][0].update(metric="panel_speed"), "objectives[0].metric"),
+    (lambda d: d["constraints"][0].update(metric="stress"), "constraints[0].metric"),
+    (lambda d: d["method"].update(name="annealing"), "method.name"),
+    (lambda d: d["method"].update(colour="red"), "method.colour: unknown key"),
+    (lambda d: d["design"]["variables"]["k2x"].update(log=True, low=-1.0), "design.variables.k2x"),
+])
+def test_bad_optimise_config(edit, expected):
+    data = load_config(TWO).model_dump(mode="json")
+    edit(data)
+    with pytest.raises(ConfigError) as info:
+        parse_config(data, "t.toml")
+    assert expected in str(info.value)
+
+
+def test_jobs_two_keeps_the_budget(tmp_path):
+    cfg = load_config(TWO)
+    out = run_optimise_study(cfg, tmp_path / "j", quiet=True, options=RunOptions(n_trials=10, jobs=2))
+    df = pd.read_csv(out / "trials.csv")
+    assert (df["state"] == "COMPLETE").sum() == 10 and len(df) == 10
