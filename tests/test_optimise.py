@@ -84,7 +84,7 @@ def test_kill_minus_9_then_rerun_gives_exactly_the_budget(tmp_path):
     journal = tmp_path / "k" / "study.journal"
     t0 = time.time()
     while time.time() - t0 < 120:
-        if journal.is_file() and journal.read_text().count('"state": 1') >= 6:  # several trials completed
+        if journal.is_file() and journal.read_text().count('"state":1') >= 6:  # several trials completed
             break
         time.sleep(0.2)
     os.kill(proc.pid, signal.SIGKILL)
@@ -92,11 +92,11 @@ def test_kill_minus_9_then_rerun_gives_exactly_the_budget(tmp_path):
     p = _cli("run", TWO, "--name", "k", "--n-trials", 30, "--out", tmp_path, "--quiet", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     df = pd.read_csv(tmp_path / "k" / "trials.csv")
-    counted = (df["state"] == "COMPLETE").sum() + ((df["state"] == "FAIL") & ~df["reason"].fillna("").str.startswith("stale")
-                                                   & (df["reason"].fillna("") != "")).sum()
+    counted = (df["state"] == "COMPLETE").sum() + ((df["state"] == "FAIL") & ~df["reason"].astype(str).replace("nan", "").str.startswith("stale")
+                                                   & (df["reason"].astype(str).replace("nan", "") != "")).sum()
     assert counted == 30
     assert df["trial"].is_unique
-    stale = df["reason"].fillna("").str.startswith("stale")
+    stale = df["reason"].astype(str).replace("nan", "").str.startswith("stale")
     assert (df.loc[stale, "state"] == "FAIL").all()
 
 
