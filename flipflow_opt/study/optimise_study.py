@@ -166,6 +166,7 @@ def _study_names(storage) -> list[str]:
 
 def open_or_create(cfg: OptimiseStudyConfig, out_dir: Path, name: str, opts: RunOptions):
     """Open the stored study (refusing a changed problem) or create it; returns ``(storage_url, study)``."""
+    optuna.logging.set_verbosity(optuna.logging.WARNING)  # progress is ours; Optuna's INFO lines are noise
     url = opts.storage or cfg.storage.url or default_storage(out_dir)
     storage = open_storage(url)
     h = cfg.problem_hash()
