@@ -182,6 +182,7 @@ def _importances(df, cfg) -> dict:
     """Parameter importances of the first objective over the completed trials (Optuna's fANOVA)."""
     import optuna
 
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
     problem = cfg.build_problem()
     ok = df[df["state"] == "COMPLETE"]
     if len(ok) < 4 or len(problem.variables) < 1:
