@@ -165,3 +165,20 @@ def test_jobs_two_keeps_the_budget(tmp_path):
     out = run_optimise_study(cfg, tmp_path / "j", quiet=True, options=RunOptions(n_trials=10, jobs=2))
     df = pd.read_csv(out / "trials.csv")
     assert (df["state"] == "COMPLETE").sum() == 10 and len(df) == 10
+
+
+def test_a_trial_left_running_is_failed_as_stale_and_not_counted(tmp_path):
+    import optuna
+
+    from flipflow_opt.optimise.runner import counted, fail_stale, open_storage
+
+    storage = open_storage(f"journal:{tmp_path / 'j.journal'}")
+    study = optuna.create_study(study_name="s", storage=storage)
+    done = study.ask()
+    study.tell(done, 1.0)
+    study.ask()  # left RUNNING, as by a killed process
+    assert counted(study.get_trials()) == 1
+    assert fail_stale(study) == 1
+    t = study.get_trials()[1]
+    assert t.state == optuna.trial.TrialState.FAIL and t.user_attrs["stale"] is True
+    assert counted(study.get_trials()) == 1
