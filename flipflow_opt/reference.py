@@ -11,3 +11,9 @@ STEADY_PHASE_DEG = {"simulation": 114.55, "experiment": 113.23}
 
 #: Pearson correlation of simulated and measured steady accelerations (eq 29).
 STEADY_PEARSON = {"fixed": 0.99807, "floating": 0.99886}
+
+#: Panel maxima's largest percentage reductions over the damping intervals (sect. IV.D, Fig 15):
+#: ξ ∈ [0.03, 0.20] and z ∈ [10, 25]; the stress over z is "< 0.5 %".
+PANEL_REDUCTION_PCT = {"xi": {"panel_max_acceleration_g": 11.8, "panel_max_stress_pa": 1.2},
+                       "z": {"panel_max_displacement_m": 7.2, "panel_max_velocity_m_s": 5.6,
+                             "panel_max_acceleration_g": 5.1, "panel_max_stress_pa": 0.5}}

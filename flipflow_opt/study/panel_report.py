@@ -6,14 +6,11 @@ from pathlib import Path
 
 import numpy as np
 
+from flipflow_opt.reference import PANEL_REDUCTION_PCT
 from flipflow_opt.study.plots import markdown_table
 
 _SENS = ["panel_max_displacement_m", "panel_max_velocity_m_s", "panel_max_acceleration_g", "panel_max_stress_pa",
          "panel_mid_stress_pa", "panel_edge_stress_pa"]
-#: Paper sect. IV.D: percentage reduction of the maxima over the intervals (Fig 15).
-_PAPER_REDUCTION = {"xi": {"panel_max_acceleration_g": 11.8, "panel_max_stress_pa": 1.2},
-                    "z": {"panel_max_displacement_m": 7.2, "panel_max_velocity_m_s": 5.6,
-                          "panel_max_acceleration_g": 5.1, "panel_max_stress_pa": 0.5}}
 
 
 def _reduction(df, col) -> tuple[dict, str]:
@@ -93,8 +90,8 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
     sens_rows = []
     for m in _SENS:
         sens_rows.append({"metric": m, f"model ξ {span_xi} [%]": _fmt(red_xi.get(m), digits=3),
-                          "paper ξ [%]": _PAPER_REDUCTION["xi"].get(m, ""),
-                          f"model z {span_z} [%]": _fmt(red_z.get(m), digits=3), "paper z [%]": _PAPER_REDUCTION["z"].get(m, "")})
+                          "paper ξ [%]": PANEL_REDUCTION_PCT["xi"].get(m, ""),
+                          f"model z {span_z} [%]": _fmt(red_z.get(m), digits=3), "paper z [%]": PANEL_REDUCTION_PCT["z"].get(m, "")})
     acc_red = red_xi.get("panel_max_acceleration_g")
     acc_text = "n/a" if acc_red is None else ("falls" if acc_red > 0 else "does not fall")
     stress_red = red_xi.get("panel_max_stress_pa")

@@ -10,7 +10,6 @@ surrogate with its cross-validated Q², and Sobol indices with bootstrap interva
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from pathlib import Path
 
@@ -21,6 +20,7 @@ from pydantic import Field
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.pipeline.design import get_path, replace_path
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
+from flipflow_opt.reference import PANEL_REDUCTION_PCT
 from flipflow_opt.study import plots
 from flipflow_opt.study.config import ConfigModel, StudyConfig, config_error, register_study_kind
 from flipflow_opt.study.output import Progress, staged_output_dir, write_json
@@ -33,10 +33,6 @@ PAPER_FORMS = {"xi": {"panel_max_displacement_m": "ExponentialDecay", "panel_max
                       "panel_max_acceleration_g": "ExponentialDecay", "panel_max_stress_pa": "Linear"},
                "z": {"panel_max_displacement_m": "ExponentialLinear", "panel_max_velocity_m_s": "ExponentialLinear",
                      "panel_max_acceleration_g": "ExponentialLinear", "panel_max_stress_pa": "Linear"}}
-#: the paper's maximum reductions over the intervals [%] (sect. IV.D, Fig 15)
-PAPER_REDUCTION = {"xi": {"panel_max_acceleration_g": 11.8, "panel_max_stress_pa": 1.2},
-                   "z": {"panel_max_displacement_m": 7.2, "panel_max_velocity_m_s": 5.6, "panel_max_acceleration_g": 5.1,
-                         "panel_max_stress_pa": 0.5}}
 
 
 class SweepSection(ConfigModel):
@@ -165,7 +161,7 @@ def run_regression_study(cfg: RegressionStudyConfig, out_dir: Path, *, config_pa
             sens_rows.append({"sweep": group, "metric": metric, "max_reduction_data_pct": float(np.max(red)),
                               "reduction_at_end_data_pct": float(red[-1]),
                               "max_reduction_fit_pct": float(np.max(100 * (yf[0] - yf) / yf[0])),
-                              "paper_max_reduction_pct": PAPER_REDUCTION[group].get(metric, ""),
+                              "paper_max_reduction_pct": PANEL_REDUCTION_PCT[group].get(metric, ""),
                               "elasticity_at_low": float(el[0]), "elasticity_at_high": float(el[-1])})
 
     doe_out = None
