@@ -115,6 +115,12 @@ def evaluate(design: Design) -> dict:
     evaluation is never a number). A run whose panel did not settle (``panel_converged = False``) is
     ``"ok"`` but flagged; the studies treat it as infeasible by default. Deterministic.
     """
+    return evaluate_with_panel(design)[0]
+
+
+def evaluate_with_panel(design: Design):
+    """:func:`evaluate` that also returns the panel's :class:`PanelResult` (None when the evaluation
+    failed before or in the panel run), for callers that need its distributions as well."""
     if not isinstance(design, Design):
         raise TypeError(f"evaluate() takes a Design, got {type(design).__name__}")
     try:
@@ -125,15 +131,15 @@ def evaluate(design: Design) -> dict:
                                              else None)
         res = simulate_panel(design.panel, motion, design.solver)
     except Exception as err:  # noqa: BLE001 - any failure of the models is a failed design
-        return _failed(f"{type(err).__name__}: {err}".splitlines()[0] + _where(err))
+        return _failed(f"{type(err).__name__}: {err}".splitlines()[0] + _where(err)), None
     if not res.ok:
-        return _failed(res.status.removeprefix("failed: "))
+        return _failed(res.status.removeprefix("failed: ")), res
     for name, key in _PANEL_KEYS.items():
         rec[name] = float(res.summary[key])
     rec["panel_converged"] = bool(res.converged)
     rec["panel_period_multiple"] = res.period_multiple
     rec["status"] = "ok"
-    return rec
+    return rec, res
 
 
 def _where(err: Exception) -> str:

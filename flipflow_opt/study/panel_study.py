@@ -19,7 +19,7 @@ from flipflow_opt.body import Exciter, LinearRamp, ScreenBody, analyse_sweep, si
 from flipflow_opt.panel import simulate_panel
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.pipeline.calibrate import DEFAULT_UNKNOWNS, PAPER_PANEL_HELD_OUT, PAPER_PANEL_TARGETS, calibrate
-from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS, end_motion
+from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS, end_motion, evaluate_with_panel
 from flipflow_opt.reference import TABLE3
 from flipflow_opt.study import plots
 from flipflow_opt.study.config import ConfigModel, StudyConfig, config_error, register_study_kind, with_key_prefix
@@ -126,9 +126,9 @@ def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | 
                         processes=cfg.processes, quiet=quiet)
         design = cal.design
     prog.step("calibrated point: distributions")
-    _, _, motion = end_motion(design)
-    point = simulate_panel(design.panel, motion, design.solver)
-    point_rec = evaluate_many([design], processes=1, quiet=True)[0]
+    point_rec, point = evaluate_with_panel(design)  # one panel run for the record and the distributions
+    if point is None:
+        raise RuntimeError(f"the calibrated point failed: {point_rec['status']}")
 
     prog.step("damping sweeps")
     s = cfg.sweeps
