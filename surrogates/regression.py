@@ -78,6 +78,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.optimize import least_squares
 
+from surrogates._checks import _as_1d, _short
 from surrogates.errors import SurrogateDomainError, SurrogateDomainWarning, SurrogateError
 
 __all__ = [
@@ -133,27 +134,6 @@ _MAX_NFEV = 1000
 # ---------------------------------------------------------------------------------------- validation
 
 
-def _short(value: object, limit: int = 80) -> str:
-    text = repr(value.tolist() if isinstance(value, np.ndarray) else value)
-    return text if len(text) <= limit else text[: limit - 5] + " ...]"
-
-
-def _as_1d(name: str, values: object) -> np.ndarray:
-    """``values`` as a finite 1-D float array, else :class:`SurrogateError` naming ``name``."""
-    if isinstance(values, (str, bytes)):
-        raise SurrogateError(f"{name} = {values!r} is invalid: must be a 1-D array of real numbers")
-    try:
-        a = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
-        raise SurrogateError(f"{name} = {_short(values)} is invalid: must be a 1-D array of real numbers") from None
-    if a.ndim != 1:
-        raise SurrogateError(f"{name} = {_short(values)} is invalid: must be 1-D (got shape {a.shape})")
-    bad = np.flatnonzero(~np.isfinite(a))
-    if bad.size:
-        raise SurrogateError(
-            f"{name}[{bad[0]}] = {a[bad[0]]!r} is invalid: all values must be finite ({bad.size} NaN/inf in {name})"
-        )
-    return a
 
 
 def _check_xy(x: object, y: object, p: int, model: str) -> tuple[np.ndarray, np.ndarray]:

@@ -23,23 +23,11 @@ import dataclasses
 import numpy as np
 from scipy.stats import norm
 
+from surrogates._checks import _as_1d
 from surrogates.doe import check_count, check_seed, parse_bounds, scale_unit, sobol_unit
 from surrogates.errors import SurrogateError
 
 __all__ = ["SobolResult", "elasticity", "model_elasticity", "percentage_reduction", "sobol_indices"]
-
-
-def _vector(name: str, value: object) -> np.ndarray:
-    """``value`` as a finite 1-D float array."""
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise SurrogateError(f"{name} = {value!r} is invalid: must be an array of numbers") from None
-    if a.ndim != 1:
-        raise SurrogateError(f"{name} has shape {a.shape}: must be 1-D")
-    if not np.all(np.isfinite(a)):
-        raise SurrogateError(f"{name} = {a!r} is invalid: must be finite")
-    return a
 
 
 def percentage_reduction(x, y):
@@ -65,7 +53,7 @@ def percentage_reduction(x, y):
     SurrogateError
         Non-1-D, non-finite or empty input, mismatched lengths, ``y(x_low) == 0``.
     """
-    x, y = _vector("x", x), _vector("y", y)
+    x, y = _as_1d("x", x), _as_1d("y", y)
     if x.size != y.size:
         raise SurrogateError(f"x and y have lengths {x.size} and {y.size}: must match")
     if x.size == 0:
