@@ -152,7 +152,9 @@ def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> No
 def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodSpec, budget: int, seed: int,
             lock_path: str | None, quiet: bool) -> int:
     storage = open_storage(storage_url)
-    study = optuna.load_study(study_name=study_name, storage=storage, sampler=make_sampler(problem, method, seed))
+    sampler = make_sampler(problem, method, seed)
+    study = optuna.load_study(study_name=study_name, storage=storage, sampler=sampler)
+    should_stop = getattr(sampler, "should_stop", None)  # a sampler may end the study early (converged)
     dists = distributions(problem)
     done = 0
     while True:
@@ -160,6 +162,8 @@ def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodS
             trials = study.get_trials(deepcopy=False)
             running = sum(1 for t in trials if t.state == TrialState.RUNNING)
             if counted(trials) + running >= budget:
+                break
+            if should_stop is not None and should_stop(study):
                 break
             trial = study.ask(dists)
         run_trial(study, problem, trial, quiet=quiet, budget=budget)
