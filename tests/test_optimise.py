@@ -10,11 +10,9 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import pytest
 
-from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.study.config import ConfigError, load_config, parse_config
 from flipflow_opt.study.optimise_study import RunOptions, run_optimise_study
 
@@ -28,21 +26,7 @@ def _cli(*args, cwd, timeout=300):
                           text=True, timeout=timeout, cwd=cwd)
 
 
-@pytest.fixture(scope="module")
-def grid_optimum():
-    """Best feasible objective of a dense 25 × 25 grid on the same model."""
-    cfg = load_config(TWO)
-    pb = cfg.build_problem()
-    K, F = np.linspace(50_000, 62_000, 25), np.linspace(13.0, 13.5, 25)
-    pts = [(k, f) for k in K for f in F]
-    recs = evaluate_many([pb.design({"k2x": k, "operating_hz": f}) for k, f in pts], processes=2, quiet=True, cache=None)
-    acc = np.array([r["panel_max_acceleration_g"] for r in recs])
-    stress = np.array([r["panel_max_stress_pa"] for r in recs])
-    feas = stress <= LIMIT
-    i = int(np.argmax(np.where(feas, acc, -np.inf)))
-    # the unconstrained optimum violates the limit: the constraint is what stops the search
-    assert stress[int(np.argmax(acc))] > LIMIT
-    return {"acc": acc[i], "stress": stress[i], "params": pts[i]}
+# grid_optimum (the 25 × 25 grid's best feasible design) is a session fixture in conftest.py
 
 
 @pytest.mark.parametrize("method, budget", [("tpe", 120), ("nsga2", 150)])
@@ -66,7 +50,7 @@ def test_method_reaches_the_grid_optimum_with_active_constraint(tmp_path, grid_o
 
 def _trials_without_timing(path):
     df = pd.read_csv(path)
-    return df.drop(columns=["duration_s", "code_version"])
+    return df.drop(columns=["duration_s", "code_version", "worker"])  # timing and host:pid
 
 
 def test_same_seed_same_trials_in_fresh_processes(tmp_path):

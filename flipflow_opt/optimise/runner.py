@@ -13,6 +13,7 @@ import fcntl
 import multiprocessing as mp
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,21 +23,33 @@ from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState
 
 from flipflow_opt._validation import ParameterError
+from flipflow_opt.optimise.distributed import (
+    AdvisoryLock,
+    fail_stale_by_heartbeat,
+    heartbeat,
+    is_postgres,
+    redact_url,
+    worker_id,
+)
 from flipflow_opt.optimise.problem import Problem
 from flipflow_opt.pipeline.cache import code_version
 from flipflow_opt.pipeline.evaluation import evaluate
 
-METHODS = ("tpe", "nsga2", "random", "grid")
+METHODS = ("tpe", "nsga2", "random", "grid", "surrogate")
 
 
 @dataclass(frozen=True)
 class MethodSpec:
-    """Search method and its options."""
+    """Search method and its options (``n_doe``, ``tolerance`` and ``max_elasticity`` — pairs
+    ``(variable, bound)`` — are the surrogate method's: see :mod:`flipflow_opt.optimise.surrogate_sampler`)."""
 
     name: str = "tpe"
     n_startup_trials: int = 10
     population_size: int = 20
     grid_points: int = 7
+    n_doe: int = 0  # 0: automatic (4·d + 2)
+    tolerance: float = 0.005  # surrogate/full-model agreement that stops the surrogate method
+    max_elasticity: tuple = ()
 
     def __post_init__(self):
         if self.name not in METHODS:
@@ -58,7 +71,21 @@ def make_sampler(problem: Problem, method: MethodSpec, seed: int):
         return optuna.samplers.NSGAIISampler(seed=seed, population_size=method.population_size)
     if method.name == "random":
         return optuna.samplers.RandomSampler(seed=seed)
-    return optuna.samplers.GridSampler(grid_space(problem, method), seed=seed)
+    if method.name == "surrogate":
+        from flipflow_opt.optimise.surrogate_sampler import SurrogateSampler
+
+        return SurrogateSampler(distributions(problem), problem.directions, seed=seed, n_doe=method.n_doe,
+                                tolerance=method.tolerance, max_elasticity=dict(method.max_elasticity))
+    # every worker must order the grid alike (a grid point's id is its place in the shuffled grid)
+    return _GridSampler(grid_space(problem, method), seed=0)
+
+
+class _GridSampler(optuna.samplers.GridSampler):
+    """Optuna's grid sampler without its ``study.stop()`` when the grid is exhausted (that call is for
+    ``Study.optimize`` only; the workers' budget, capped at the grid size, ends the study here)."""
+
+    def after_trial(self, study, trial, state, values) -> None:
+        return None
 
 
 def grid_space(problem: Problem, method: MethodSpec) -> dict:
@@ -76,9 +103,13 @@ def distributions(problem: Problem) -> dict:
     return {v.name: FloatDistribution(v.low, v.high, log=v.log) for v in problem.variables}
 
 
-def open_storage(url: str):
+DEFAULT_HEARTBEAT_S = 10
+
+
+def open_storage(url: str, *, heartbeat_s: int = DEFAULT_HEARTBEAT_S):
     """Optuna storage from a URL: ``journal:PATH`` (default kind, safe for local processes) or any RDB URL
-    (``sqlite:///…``, ``postgresql://…``). Raises ParameterError naming the storage on failure."""
+    (``sqlite:///…``, ``postgresql://user:password@host/db``; heartbeat every ``heartbeat_s`` seconds, grace
+    period three beats). Raises ParameterError naming the storage (password hidden) on failure."""
     try:
         if url.startswith("journal:"):
             from optuna.storages import JournalStorage
@@ -87,9 +118,26 @@ def open_storage(url: str):
             path = Path(url.removeprefix("journal:"))
             path.parent.mkdir(parents=True, exist_ok=True)
             return JournalStorage(JournalFileBackend(str(path)))
-        return optuna.storages.RDBStorage(url, heartbeat_interval=10, grace_period=30)
+        warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)  # heartbeat args
+        if not is_postgres(url):
+            return optuna.storages.RDBStorage(url, heartbeat_interval=int(heartbeat_s), grace_period=3 * int(heartbeat_s))
+        lock = AdvisoryLock(url, "__schema__")  # workers opening a new database create its tables once
+        try:
+            with lock:
+                return optuna.storages.RDBStorage(
+                    url, heartbeat_interval=int(heartbeat_s), grace_period=3 * int(heartbeat_s),
+                    engine_kwargs={"connect_args": {"connect_timeout": 10}, "pool_pre_ping": True})
+        finally:
+            lock.close()
     except Exception as err:  # noqa: BLE001 - any failure to open is a bad storage
-        raise ParameterError("storage", url, f"a storage that can be opened ({type(err).__name__}: {err})") from None
+        reason = redact_url(str(err).strip().splitlines()[0] if str(err).strip() else "")
+        raise ParameterError("storage", redact_url(url),
+                             f"a storage that can be opened ({type(err).__name__}: {reason})") from None
+
+
+def uses_heartbeat(url: str) -> bool:
+    """Whether the storage of ``url`` is an RDB with heartbeats (journal files have none)."""
+    return not url.startswith("journal:")
 
 
 def counted(trials) -> int:
@@ -130,9 +178,18 @@ def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> No
     except ParameterError as err:
         rec = {"status": f"failed: {err}"}
     objs, cons = problem.assess(rec)
+    try:
+        _tell(study, problem, trial, rec, objs, cons, time.perf_counter() - t0, quiet)
+    except optuna.exceptions.UpdateFinishedTrialError:  # failed as stale by another worker meanwhile
+        if not quiet:
+            print(f"  trial {trial.number}: failed as stale by another worker; its result is dropped",
+                  file=sys.stderr, flush=True)
+
+
+def _tell(study, problem: Problem, trial, rec: dict, objs, cons, duration_s: float, quiet: bool) -> None:
     trial.set_user_attr("metrics", rec)
     trial.set_user_attr("code_version", code_version())
-    trial.set_user_attr("duration_s", time.perf_counter() - t0)
+    trial.set_user_attr("duration_s", duration_s)
     if objs is None:
         trial.set_user_attr("fail_reason", rec["status"].removeprefix("failed: "))
         study.tell(trial, state=TrialState.FAIL)
@@ -149,25 +206,71 @@ def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> No
         print(f"  trial {trial.number}: {text}", file=sys.stderr, flush=True)
 
 
+def _ask_lock(storage_url: str, study_name: str, lock_path: str | None):
+    """The lock around "count, ask": a PostgreSQL advisory lock, else the local file lock."""
+    if is_postgres(storage_url):
+        return AdvisoryLock(storage_url, study_name)
+    return _FileLock(Path(lock_path) if lock_path else None)
+
+
+class _FileLock:
+    def __init__(self, path: Path | None):
+        self._path = path
+
+    def __enter__(self):
+        self._cm = _file_lock(self._path)
+        return self._cm.__enter__()
+
+    def __exit__(self, *exc):
+        return self._cm.__exit__(*exc)
+
+    def close(self) -> None:
+        pass
+
+
 def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodSpec, budget: int, seed: int,
-            lock_path: str | None, quiet: bool) -> int:
-    storage = open_storage(storage_url)
+            lock_path: str | None, quiet: bool, heartbeat_s: int = DEFAULT_HEARTBEAT_S) -> int:
+    """Ask, evaluate and tell until the study holds ``budget`` finished trials; returns trials run here.
+
+    On an RDB storage, stale trials (no heartbeat for three beats) are failed under the lock and the
+    worker waits while the budget is taken by running trials, so a killed worker's slot is refilled; on
+    a journal file (one machine, stale trials failed when the study is opened) it leaves instead."""
+    storage = open_storage(storage_url, heartbeat_s=heartbeat_s)
+    warnings.filterwarnings("ignore", message="Heartbeat of storage is supposed")  # we beat in ask-and-tell
     sampler = make_sampler(problem, method, seed)
     study = optuna.load_study(study_name=study_name, storage=storage, sampler=sampler)
     should_stop = getattr(sampler, "should_stop", None)  # a sampler may end the study early (converged)
     dists = distributions(problem)
+    beats = uses_heartbeat(storage_url)
+    me = worker_id()
+    lock = _ask_lock(storage_url, study_name, lock_path)
     done = 0
-    while True:
-        with _file_lock(Path(lock_path) if lock_path else None):
-            trials = study.get_trials(deepcopy=False)
-            running = sum(1 for t in trials if t.state == TrialState.RUNNING)
-            if counted(trials) + running >= budget:
-                break
-            if should_stop is not None and should_stop(study):
-                break
-            trial = study.ask(dists)
-        run_trial(study, problem, trial, quiet=quiet, budget=budget)
-        done += 1
+    try:
+        while True:
+            trial = None
+            with lock:
+                if beats:
+                    fail_stale_by_heartbeat(study, grace_s=3 * heartbeat_s)
+                trials = study.get_trials(deepcopy=False)
+                running = sum(1 for t in trials if t.state == TrialState.RUNNING)
+                n_done = counted(trials)
+                if n_done >= budget or (should_stop is not None and should_stop(study)):
+                    break
+                if n_done + running < budget:
+                    trial = study.ask(dists)
+                    if beats:
+                        storage.record_heartbeat(trial._trial_id)
+                    trial.set_user_attr("worker", me)
+                elif not beats:
+                    break
+            if trial is None:  # the rest of the budget is running elsewhere: wait for it (or for it to go stale)
+                time.sleep(min(1.0, heartbeat_s / 2))
+                continue
+            with (heartbeat(storage, trial._trial_id, heartbeat_s) if beats else contextlib.nullcontext()):
+                run_trial(study, problem, trial, quiet=quiet, budget=budget)
+            done += 1
+    finally:
+        lock.close()
     return done
 
 
@@ -177,10 +280,11 @@ def _worker_entry(args) -> int:
 
 
 def run_study(problem: Problem, method: MethodSpec, *, storage_url: str, study_name: str, budget: int, seed: int,
-              jobs: int = 1, lock_path: str | None = None, quiet: bool = False) -> optuna.Study:
+              jobs: int = 1, lock_path: str | None = None, quiet: bool = False,
+              heartbeat_s: int = DEFAULT_HEARTBEAT_S) -> optuna.Study:
     """Run (or resume) a study to exactly ``budget`` finished trials with ``jobs`` local processes."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    args = [(storage_url, study_name, problem, method, budget, derived_seed(seed, j), lock_path, quiet)
+    args = [(storage_url, study_name, problem, method, budget, derived_seed(seed, j), lock_path, quiet, heartbeat_s)
             for j in range(jobs)]
     if jobs == 1:
         _worker(*args[0])
@@ -188,8 +292,37 @@ def run_study(problem: Problem, method: MethodSpec, *, storage_url: str, study_n
         ctx = mp.get_context("fork")
         with ctx.Pool(jobs) as pool:
             pool.map(_worker_entry, args)
-    return optuna.load_study(study_name=study_name, storage=open_storage(storage_url))
+    return optuna.load_study(study_name=study_name, storage=open_storage(storage_url, heartbeat_s=heartbeat_s))
+
+
+WORKER_SEED_OFFSET = 1000  # worker k of ``flipflow worker`` uses derived_seed(seed, 1000 + k)
+
+
+def join_index(storage_url: str, study_name: str, lock_path: str | None = None) -> int:
+    """A number unique to this worker among those that joined the study (0, 1, 2, …), taken under the lock."""
+    storage = open_storage(storage_url)
+    study = optuna.load_study(study_name=study_name, storage=storage)
+    lock = _ask_lock(storage_url, study_name, lock_path)
+    try:
+        with lock:
+            k = int(study.user_attrs.get("workers_joined", 0))
+            study.set_user_attr("workers_joined", k + 1)
+    finally:
+        lock.close()
+    return k
+
+
+def run_worker(problem: Problem, method: MethodSpec, *, storage_url: str, study_name: str, budget: int, seed: int,
+               lock_path: str | None = None, quiet: bool = False, heartbeat_s: int = DEFAULT_HEARTBEAT_S) -> int:
+    """One worker of a shared study (``flipflow worker``): joins, takes its own derived seed, and runs until
+    the study holds exactly ``budget`` finished trials. Returns the trials this worker evaluated."""
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    k = join_index(storage_url, study_name, lock_path)
+    wseed = derived_seed(seed, WORKER_SEED_OFFSET + k)
+    if not quiet:
+        print(f"worker {worker_id()} joined study {study_name!r} as #{k} (seed {wseed})", file=sys.stderr, flush=True)
+    return _worker(storage_url, study_name, problem, method, budget, wseed, lock_path, quiet, heartbeat_s)
 
 
 __all__ = ["METHODS", "MethodSpec", "counted", "derived_seed", "fail_stale", "grid_space", "make_sampler",
-           "open_storage", "run_study", "run_trial"]
+           "open_storage", "run_study", "run_trial", "run_worker", "uses_heartbeat"]

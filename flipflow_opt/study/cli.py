@@ -1,4 +1,5 @@
-"""Command line: ``flipflow run CONFIG`` and ``flipflow validate CONFIG``.
+"""Command line: ``flipflow run CONFIG``, ``flipflow worker CONFIG --storage URL``, ``flipflow report NAME``
+and ``flipflow validate CONFIG``.
 
 Each subcommand is a small function returning an exit code: 0 success, 1 the run failed, 2 bad
 input (config or usage). Errors are one line on stderr; ``--debug`` shows the traceback.
@@ -58,6 +59,22 @@ def cmd_run(args) -> int:
     return EXIT_OK
 
 
+def cmd_worker(args) -> int:
+    """Join a study on a shared storage (PostgreSQL) and evaluate trials until its budget is reached."""
+    from flipflow_opt.study.optimise_study import run_worker_study
+
+    cfg = load_config(args.config)
+    if cfg.study.kind != "optimise":
+        raise ConfigError(f"{args.config}: study.kind: a worker runs optimisation studies only (got {cfg.study.kind!r})")
+    if args.n_trials is not None and args.n_trials < 1:
+        raise ParameterError("--n-trials", args.n_trials, ">= 1")
+    if args.heartbeat < 1:
+        raise ParameterError("--heartbeat", args.heartbeat, ">= 1 second")
+    run_worker_study(cfg, _study_name(args, cfg), args.storage, n_trials=args.n_trials, quiet=args.quiet,
+                     heartbeat_s=args.heartbeat, out_dir=Path(args.out) / _study_name(args, cfg))
+    return EXIT_OK
+
+
 def cmd_report(args) -> int:
     """Rebuild an optimisation study's outputs from its storage."""
     from flipflow_opt.study.optimise_study import rebuild_report
@@ -87,6 +104,17 @@ def build_parser() -> argparse.ArgumentParser:
                      help="start afresh when the stored study has another problem (the old one is kept, suffixed)")
     run.add_argument("--quiet", action="store_true", help="no progress output")
     run.set_defaults(func=cmd_run)
+
+    wrk = sub.add_parser("worker", help="join an optimisation study on a shared storage and run trials")
+    wrk.add_argument("config", help="study config file (TOML); must match the stored study's problem")
+    wrk.add_argument("--storage", required=True, help="shared Optuna storage URL, e.g. postgresql://user:pw@host/db")
+    wrk.add_argument("--name", default=None, help="study name (default: study.name, else the file's stem)")
+    wrk.add_argument("--n-trials", type=int, default=None, help="trial budget of the whole study (default: method.n_trials)")
+    wrk.add_argument("--heartbeat", type=int, default=10,
+                     help="seconds between a running trial's heartbeats; a trial silent for 3 beats is failed as stale")
+    wrk.add_argument("--out", default="results", help=argparse.SUPPRESS)
+    wrk.add_argument("--quiet", action="store_true", help="no progress output")
+    wrk.set_defaults(func=cmd_worker)
 
     rep = sub.add_parser("report", help="rebuild an optimisation study's outputs from its storage")
     rep.add_argument("name", help="study name")

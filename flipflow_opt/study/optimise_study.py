@@ -8,20 +8,32 @@ design variables and ties, objectives, constraints, method without its budget, s
 
 from __future__ import annotations
 
+import contextlib
 import datetime as _dt
 import hashlib
 import json
 import shutil
+import sys
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Literal
+from typing import Annotated, Literal
 
 import optuna
 from pydantic import Field, model_validator
 
+from flipflow_opt._validation import ParameterError
 from flipflow_opt.optimise import Constraint, MethodSpec, Objective, Problem, Variable
 from flipflow_opt.optimise.problem import DEFAULT_TIES, resolve
-from flipflow_opt.optimise.runner import counted, fail_stale, open_storage, run_study
+from flipflow_opt.optimise.distributed import AdvisoryLock, is_postgres, redact_url
+from flipflow_opt.optimise.runner import (
+    DEFAULT_HEARTBEAT_S,
+    counted,
+    fail_stale,
+    open_storage,
+    run_study,
+    run_worker,
+    uses_heartbeat,
+)
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
 from flipflow_opt.study.config import (
     ConfigError,
@@ -78,11 +90,15 @@ class ConstraintSpec(ConfigModel):
 class MethodSection(ConfigModel):
     """``[method]``: search method and trial budget."""
 
-    name: Literal["tpe", "nsga2", "random", "grid"] = "tpe"
+    name: Literal["tpe", "nsga2", "random", "grid", "surrogate"] = "tpe"
     n_trials: int = Field(default=40, ge=1, le=1_000_000)
     n_startup_trials: int = Field(default=10, ge=1, le=10_000)
     population_size: int = Field(default=20, ge=2, le=10_000)
     grid_points: int = Field(default=7, ge=2, le=1000)
+    # the surrogate method's options (docs/optimise.md, "Surrogate-assisted method")
+    n_doe: int = Field(default=0, ge=0, le=10_000)  # DOE size; 0: automatic (4·d + 2)
+    tolerance: float = Field(default=0.005, gt=0.0, lt=0.5)  # surrogate/full-model agreement of the stop rule
+    max_elasticity: dict[str, Annotated[float, Field(gt=0.0, lt=1e6)]] = {}  # variable → |∂ln f/∂ln x| bound
 
 
 class StorageSection(ConfigModel):
@@ -101,7 +117,25 @@ class OptimiseStudyConfig(StudyConfig):
     storage: StorageSection = StorageSection()
 
     def check_physics(self) -> None:
-        self.build_problem()
+        problem = self.build_problem()
+        self._check_surrogate_method(problem)
+
+    def _check_surrogate_method(self, problem: Problem) -> None:
+        """The surrogate method's options against the problem (single objective, 2–6 variables, elasticity
+        bounds on design variables); ``max_elasticity`` is refused for the other methods."""
+        if self.method.name != "surrogate":
+            if self.method.max_elasticity:
+                raise config_error("method.max_elasticity", dict(self.method.max_elasticity),
+                                   "empty unless method.name = 'surrogate' (only that method uses it)")
+            return
+        from flipflow_opt.optimise.runner import make_sampler
+
+        try:
+            make_sampler(problem, self.method_spec(), self.study.seed)
+        except ParameterError as err:
+            key = ("method.name" if err.field == "method" else
+                   err.field if err.field.startswith("design.") else f"method.{err.field}")
+            raise config_error(key, err.value, err.allowed) from None
 
     def build_problem(self) -> Problem:
         """The :class:`Problem` of this config (errors name the key path)."""
@@ -138,7 +172,8 @@ class OptimiseStudyConfig(StudyConfig):
     def method_spec(self) -> MethodSpec:
         """The search method."""
         m = self.method
-        return MethodSpec(m.name, m.n_startup_trials, m.population_size, m.grid_points)
+        return MethodSpec(m.name, m.n_startup_trials, m.population_size, m.grid_points, m.n_doe, m.tolerance,
+                          tuple(sorted(m.max_elasticity.items())))
 
 
 class NoFeasibleDesign(RuntimeError):
@@ -153,6 +188,7 @@ class RunOptions:
     n_trials: int | None = None
     jobs: int = 1
     force_new: bool = False
+    heartbeat_s: int = DEFAULT_HEARTBEAT_S
 
 
 def default_storage(out_dir: Path) -> str:
@@ -165,23 +201,35 @@ def _study_names(storage) -> list[str]:
 
 
 def open_or_create(cfg: OptimiseStudyConfig, out_dir: Path, name: str, opts: RunOptions):
-    """Open the stored study (refusing a changed problem) or create it; returns ``(storage_url, study)``."""
+    """Open the stored study (refusing a changed problem) or create it; returns ``(storage_url, study)``.
+    On PostgreSQL this runs under the study's advisory lock, so workers starting together create it once."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)  # progress is ours; Optuna's INFO lines are noise
     url = opts.storage or cfg.storage.url or default_storage(out_dir)
-    storage = open_storage(url)
+    storage = open_storage(url, heartbeat_s=opts.heartbeat_s)
+    lock = AdvisoryLock(url, name) if is_postgres(url) else contextlib.nullcontext()
+    try:
+        with lock:
+            storage = _open_or_create_locked(cfg, out_dir, name, opts, url, storage)
+    finally:
+        if hasattr(lock, "close"):
+            lock.close()
+    return url, optuna.load_study(study_name=name, storage=storage)
+
+
+def _open_or_create_locked(cfg, out_dir: Path, name: str, opts: RunOptions, url: str, storage):
     h = cfg.problem_hash()
     if name in _study_names(storage):
         old = optuna.load_study(study_name=name, storage=storage)
         if old.user_attrs.get("problem_hash") != h:
             if not opts.force_new:
-                raise ConfigError(f"the stored study {name!r} ({url}) was made by a different problem "
+                raise ConfigError(f"the stored study {name!r} ({redact_url(url)}) was made by a different problem "
                                   f"(hash {str(old.user_attrs.get('problem_hash'))[:12]} vs {h[:12]}); it is left "
                                   "untouched: run with another --name, or --force-new to keep it under a suffixed name")
             stamp = _dt.datetime.now().strftime("%Y%m%dT%H%M%S")
             if url == default_storage(out_dir):
                 moved = out_dir.parent / f"{out_dir.name}.old-{stamp}"
                 shutil.move(str(out_dir), str(moved))
-                storage = open_storage(url)
+                storage = open_storage(url, heartbeat_s=opts.heartbeat_s)
             else:
                 optuna.copy_study(from_study_name=name, from_storage=storage, to_storage=storage,
                                   to_study_name=f"{name}.old-{stamp}")
@@ -191,7 +239,15 @@ def open_or_create(cfg: OptimiseStudyConfig, out_dir: Path, name: str, opts: Run
         study.set_user_attr("problem_hash", h)
         study.set_user_attr("config", cfg.model_dump(mode="json"))
         study.set_user_attr("created_utc", _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
-    return url, optuna.load_study(study_name=name, storage=storage)
+    return storage
+
+
+def study_budget(cfg: OptimiseStudyConfig, opts: RunOptions) -> int:
+    """The trial budget: ``--n-trials``, else ``method.n_trials`` (a grid is capped at its size)."""
+    budget = opts.n_trials or cfg.method.n_trials
+    if cfg.method.name == "grid":
+        budget = min(budget, cfg.method.grid_points ** len(cfg.design.variables))
+    return budget
 
 
 def run_optimise_study(cfg: OptimiseStudyConfig, out_dir: Path, *, config_path: str | None = None, quiet: bool = False,
@@ -206,16 +262,14 @@ def run_optimise_study(cfg: OptimiseStudyConfig, out_dir: Path, *, config_path: 
     prog = Progress(total=3, quiet=quiet)
     url, study = open_or_create(cfg, out_dir, name, opts)
     out_dir.mkdir(parents=True, exist_ok=True)
-    stale = fail_stale(study)
-    budget = opts.n_trials or cfg.method.n_trials
-    if cfg.method.name == "grid":
-        budget = min(budget, cfg.method.grid_points ** len(cfg.design.variables))
+    stale = 0 if uses_heartbeat(url) else fail_stale(study)  # an RDB's stale trials go by heartbeat
+    budget = study_budget(cfg, opts)
     have = counted(study.get_trials(deepcopy=False))
     prog.step(f"study {name!r}: {have} of {budget} trials finished" + (f", {stale} stale trial(s) failed" if stale else "")
               + f"; method {cfg.method.name}, {opts.jobs} process(es)")
     lock = str(out_dir / ".ask.lock")
     study = run_study(cfg.build_problem(), cfg.method_spec(), storage_url=url, study_name=name, budget=budget,
-                      seed=cfg.study.seed, jobs=opts.jobs, lock_path=lock, quiet=quiet)
+                      seed=cfg.study.seed, jobs=opts.jobs, lock_path=lock, quiet=quiet, heartbeat_s=opts.heartbeat_s)
     prog.step("writing tables, figures and report")
     feasible = write_outputs(cfg, study, out_dir, config_path=config_path, storage_url=url, quiet=quiet)
     prog.step(f"done: {counted(study.get_trials(deepcopy=False))} trials, "
@@ -223,6 +277,29 @@ def run_optimise_study(cfg: OptimiseStudyConfig, out_dir: Path, *, config_path: 
     if not feasible:
         raise NoFeasibleDesign(f"no feasible design in study {name!r}: see {out_dir / 'report.md'}")
     return out_dir
+
+
+def run_worker_study(cfg: OptimiseStudyConfig, name: str, storage: str, *, n_trials: int | None = None,
+                     quiet: bool = False, heartbeat_s: int = DEFAULT_HEARTBEAT_S, out_dir: Path | None = None) -> int:
+    """``flipflow worker``: join (or create) the study ``name`` on a shared storage and evaluate trials until
+    it holds exactly its budget. Returns the number of trials this worker evaluated."""
+    opts = RunOptions(storage=storage, n_trials=n_trials, heartbeat_s=heartbeat_s)
+    out_dir = Path(out_dir) if out_dir is not None else Path("results") / name
+    url, study = open_or_create(cfg, out_dir, name, opts)
+    budget = study_budget(cfg, opts)
+    if not quiet:
+        print(f"study {name!r} on {redact_url(url)}: {counted(study.get_trials(deepcopy=False))} of {budget} "
+              f"trials finished; method {cfg.method.name}", file=sys.stderr, flush=True)
+    lock = str(out_dir / ".ask.lock") if not is_postgres(url) else None
+    if lock:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    n = run_worker(cfg.build_problem(), cfg.method_spec(), storage_url=url, study_name=name, budget=budget,
+                   seed=cfg.study.seed, lock_path=lock, quiet=quiet, heartbeat_s=heartbeat_s)
+    if not quiet:
+        final = counted(optuna.load_study(study_name=name, storage=open_storage(url)).get_trials(deepcopy=False))
+        print(f"worker done: {n} trial(s) evaluated here; study holds {final} of {budget}. Outputs: "
+              f"flipflow report {name} --storage URL", file=sys.stderr, flush=True)
+    return n
 
 
 def rebuild_report(name: str, out: str = "results", storage: str | None = None, quiet: bool = False) -> Path:
@@ -246,4 +323,4 @@ def rebuild_report(name: str, out: str = "results", storage: str | None = None, 
 register_study_kind("optimise", OptimiseStudyConfig, run_optimise_study)
 
 __all__ = ["NoFeasibleDesign", "OptimiseStudyConfig", "RunOptions", "rebuild_report", "resolve",
-           "run_optimise_study"]
+           "run_optimise_study", "run_worker_study", "study_budget"]

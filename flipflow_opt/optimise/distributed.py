@@ -1,0 +1,123 @@
+"""Many processes on many machines on one study: an RDB storage (PostgreSQL) with heartbeats.
+
+* **Exact budget.** Each worker takes a PostgreSQL advisory lock (one per study name) around "fail the
+  stale trials, count, ask": no two workers can both see room for the last trial, so the finished trials
+  never exceed the budget (Optuna's ``MaxTrialsCallback`` counts without a lock and can overshoot). The
+  lock belongs to the worker's database session, so a killed worker releases it with its connection.
+* **Killed workers.** A running trial records a heartbeat every ``heartbeat_s`` seconds from a thread;
+  a trial whose heartbeat is older than the grace period (3 × the interval) is failed as stale (user
+  attribute ``stale = True``) by the next worker that takes the lock, and does not count. While the
+  budget is taken by running trials a worker waits rather than leaves, so a stale trial's slot is
+  refilled.
+* **Provenance.** Every trial records the worker (``host:pid``) that ran it.
+
+Other RDB back ends (SQLite) use the same heartbeat rules with the local file lock instead.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import hashlib
+import os
+import re
+import socket
+import threading
+
+from optuna.trial import TrialState
+
+
+def redact_url(url: str) -> str:
+    """``url`` with its password replaced by ``***`` (for messages and reports)."""
+    return re.sub(r"(//[^/:@]*:)[^@/]*@", r"\1***@", str(url))
+
+
+def is_postgres(url: str) -> bool:
+    """Whether a storage URL names a PostgreSQL database."""
+    return str(url).startswith(("postgresql:", "postgresql+", "postgres:"))
+
+
+def worker_id() -> str:
+    """``host:pid`` of this process."""
+    return f"{socket.gethostname()}:{os.getpid()}"
+
+
+def lock_key(study_name: str) -> int:
+    """The 64-bit advisory-lock key of a study."""
+    return int.from_bytes(hashlib.sha256(f"flipflow-opt:{study_name}".encode()).digest()[:8], "big", signed=True)
+
+
+class AdvisoryLock:
+    """A PostgreSQL session advisory lock on its own connection (context manager, reusable)."""
+
+    def __init__(self, url: str, study_name: str):
+        import sqlalchemy
+
+        self._engine = sqlalchemy.create_engine(url, poolclass=sqlalchemy.pool.NullPool,
+                                                connect_args={"connect_timeout": 10})
+        self._conn = self._engine.connect()
+        self._key = lock_key(study_name)
+        self._text = sqlalchemy.text
+
+    def __enter__(self):
+        self._conn.execute(self._text("SELECT pg_advisory_lock(:k)"), {"k": self._key})
+        self._conn.commit()
+        return self
+
+    def __exit__(self, *exc):
+        self._conn.execute(self._text("SELECT pg_advisory_unlock(:k)"), {"k": self._key})
+        self._conn.commit()
+        return False
+
+    def close(self) -> None:
+        """Close the connection (releases the lock if held)."""
+        self._conn.close()
+        self._engine.dispose()
+
+
+@contextlib.contextmanager
+def heartbeat(storage, trial_id: int, interval_s: float):
+    """Record the trial's heartbeat now and every ``interval_s`` seconds until the block ends."""
+    storage.record_heartbeat(trial_id)
+    stop = threading.Event()
+
+    def beat():
+        while not stop.wait(interval_s):
+            try:
+                storage.record_heartbeat(trial_id)
+            except Exception:  # noqa: BLE001 - a lost beat is tolerated; the grace period covers it
+                pass
+
+    th = threading.Thread(target=beat, name=f"heartbeat-{trial_id}", daemon=True)
+    th.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        th.join()
+
+
+def fail_stale_by_heartbeat(study, grace_s: float) -> int:
+    """Fail (as stale) the running trials whose heartbeat is older than the grace period, and those that
+    never recorded one (their worker died between ask and the first beat) started longer ago than that.
+    Returns how many were failed. Call with the ask lock held."""
+    storage = study._storage
+    stale = set(storage._get_stale_trial_ids(study._study_id))
+    now = _dt.datetime.now()
+    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        if "worker" not in t.user_attrs and t.datetime_start is not None and \
+                (now - t.datetime_start).total_seconds() > grace_s:
+            stale.add(t._trial_id)
+    n = 0
+    for tid in sorted(stale):
+        try:
+            storage.set_trial_user_attr(tid, "stale", True)
+            if storage.set_trial_state_values(tid, state=TrialState.FAIL):
+                n += 1
+        except Exception:  # noqa: BLE001 - another worker finished or failed it first
+            pass
+    return n
+
+
+__all__ = ["AdvisoryLock", "fail_stale_by_heartbeat", "heartbeat", "is_postgres", "lock_key", "redact_url",
+           "worker_id"]

@@ -1,0 +1,167 @@
+"""Several ``flipflow worker`` processes on one study in a real PostgreSQL server: exact budget, no trial
+lost or evaluated twice, a SIGKILLed worker's trial failed by heartbeat and refilled, bad storage URLs.
+
+Needs ``FLIPFLOW_TEST_POSTGRES_URL`` (a role allowed to create databases; ``.ci/run`` starts Debian's
+PostgreSQL and sets it). Without it the tests skip, unless ``FLIPFLOW_REQUIRE_POSTGRES=1`` (CI), where a
+missing server is a failure.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+import uuid
+from pathlib import Path
+
+import numpy as np
+import optuna
+import pandas as pd
+import pytest
+
+from flipflow_opt.optimise.runner import counted, open_storage
+from flipflow_opt.pipeline import evaluate_many
+from flipflow_opt.study.config import load_config
+
+ROOT = Path(__file__).resolve().parents[1]
+TWO = ROOT / "tests" / "data" / "two_variable.toml"
+LIMIT = 500_000.0
+URL = os.environ.get("FLIPFLOW_TEST_POSTGRES_URL")
+
+
+def _require_url() -> str:
+    if URL:
+        return URL
+    if os.environ.get("FLIPFLOW_REQUIRE_POSTGRES") == "1":
+        pytest.fail("FLIPFLOW_REQUIRE_POSTGRES=1 but FLIPFLOW_TEST_POSTGRES_URL is not set")
+    pytest.skip("no PostgreSQL server (set FLIPFLOW_TEST_POSTGRES_URL)")
+
+
+@pytest.fixture
+def pg_url():
+    """A fresh, empty database on the test server; dropped afterwards."""
+    import psycopg
+    from sqlalchemy.engine import make_url
+
+    base = make_url(_require_url())
+    name = f"flipflow_t_{uuid.uuid4().hex[:10]}"
+    conninfo = dict(host=base.host or "127.0.0.1", port=base.port or 5432, user=base.username,
+                    password=base.password, dbname=base.database)
+    with psycopg.connect(**conninfo, autocommit=True) as conn:
+        conn.execute(f'CREATE DATABASE "{name}"')
+    yield base.set(database=name).render_as_string(hide_password=False)
+    with psycopg.connect(**conninfo, autocommit=True) as conn:
+        conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+
+def _worker_cmd(config, url, name, *extra):
+    return [sys.executable, "-m", "flipflow_opt.study.cli", "worker", str(config), "--storage", url, "--name", name,
+            *map(str, extra)]
+
+
+def _config(tmp_path, method: str, **options) -> Path:
+    """The two-variable test problem with another method (and its options)."""
+    text = TWO.read_text()
+    assert '[method]\nname = "tpe"\n' in text
+    extra = "".join(f"{k} = {v}\n" for k, v in options.items())
+    p = tmp_path / "problem.toml"
+    p.write_text(text.replace('[method]\nname = "tpe"\n', f'[method]\nname = "{method}"\n{extra}'))
+    return p
+
+
+def _trials(url, name):
+    return optuna.load_study(study_name=name, storage=open_storage(url)).get_trials(deepcopy=False)
+
+
+def test_three_workers_run_the_grid_exactly_once_and_find_its_optimum(tmp_path, pg_url):
+    """A 13 x 13 grid search (169 trials, a subset of the dense 25 x 25 grid) split over three workers."""
+    cfg_path = _config(tmp_path, "grid", grid_points=13)
+    n = 13 * 13
+    procs = [subprocess.Popen(_worker_cmd(cfg_path, pg_url, "g", "--quiet", "--n-trials", n), cwd=tmp_path,
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) for _ in range(3)]
+    errs = [p.communicate(timeout=600)[1] for p in procs]
+    assert all(p.returncode == 0 for p in procs), errs
+    trials = _trials(pg_url, "g")
+    assert counted(trials) == n and len(trials) == n  # exactly the budget, no extra trial asked
+    assert all(t.state == optuna.trial.TrialState.COMPLETE for t in trials)
+    params = {(round(t.params["k2x"], 6), round(t.params["operating_hz"], 9)) for t in trials}
+    assert len(params) == n  # each grid point evaluated once: none twice, none lost
+    workers = {t.user_attrs["worker"] for t in trials}
+    assert len(workers) == 3  # all three took part
+    # the best feasible objective against an independent evaluation of the same 25 x 25 grid
+    pb = load_config(TWO).build_problem()
+    K, F = np.linspace(50_000, 62_000, 25), np.linspace(13.0, 13.5, 25)
+    recs = evaluate_many([pb.design({"k2x": k, "operating_hz": f}) for k in K for f in F], processes=2, quiet=True,
+                         cache=None)
+    acc = np.array([r["panel_max_acceleration_g"] for r in recs])
+    stress = np.array([r["panel_max_stress_pa"] for r in recs])
+    grid_best = float(np.max(np.where(stress <= LIMIT, acc, -np.inf)))
+    feas = [t.values[0] for t in trials if all(c <= 0 for c in t.user_attrs["constraints"])]
+    assert max(feas) >= 0.99 * grid_best
+
+
+def test_a_sigkilled_worker_leaves_a_stale_trial_and_the_study_still_ends_at_the_budget(tmp_path, pg_url):
+    budget = 24
+    cfg_path = _config(tmp_path, "random")
+    cmd = _worker_cmd(cfg_path, pg_url, "k", "--quiet", "--n-trials", budget, "--heartbeat", 1)
+    procs = [subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+             for _ in range(3)]
+    victim = procs[0]
+    t0, killed = time.time(), False
+    while time.time() - t0 < 120 and not killed:  # kill the victim while it is evaluating a trial
+        try:
+            running = [t for t in _trials(pg_url, "k") if t.state == optuna.trial.TrialState.RUNNING]
+        except KeyError:  # the study is not created yet
+            running = []
+        if any(t.user_attrs.get("worker", "").endswith(f":{victim.pid}") for t in running):
+            os.kill(victim.pid, signal.SIGKILL)
+            killed = True
+        time.sleep(0.01)
+    assert killed, "the victim never held a running trial"
+    for p in procs[1:]:
+        assert p.wait(timeout=300) == 0, p.stderr.read()
+    victim.wait()
+    trials = _trials(pg_url, "k")
+    assert counted(trials) == budget
+    stale = [t for t in trials if t.user_attrs.get("stale")]
+    assert len(stale) >= 1 and all(t.state == optuna.trial.TrialState.FAIL for t in stale)
+    assert all(t.user_attrs["worker"].endswith(f":{victim.pid}") for t in stale)
+    assert not [t for t in trials if t.state == optuna.trial.TrialState.RUNNING]
+    done = [t for t in trials if t.state == optuna.trial.TrialState.COMPLETE]
+    assert len({tuple(sorted(t.params.items())) for t in done}) == len(done)  # none evaluated twice
+    # the report rebuilt from the shared storage shows the stale trial
+    out = tmp_path / "reports"
+    p = subprocess.run([sys.executable, "-m", "flipflow_opt.study.cli", "report", "k", "--storage", pg_url,
+                        "--out", out, "--quiet"], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    df = pd.read_csv(out / "k" / "trials.csv")
+    assert df["reason"].astype(str).str.startswith("stale").sum() == len(stale)
+
+
+def test_a_worker_with_a_different_problem_is_refused_and_the_study_untouched(tmp_path, pg_url):
+    cfg_path = _config(tmp_path, "random")
+    p = subprocess.run(_worker_cmd(cfg_path, pg_url, "c", "--quiet", "--n-trials", 3), capture_output=True, text=True,
+                       timeout=300, cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    before = [(t.number, t.state, t.values) for t in _trials(pg_url, "c")]
+    changed = tmp_path / "changed.toml"
+    changed.write_text(cfg_path.read_text().replace("upper = 500000.0", "upper = 450000.0"))
+    p = subprocess.run(_worker_cmd(changed, pg_url, "c", "--n-trials", 6), capture_output=True, text=True,
+                       timeout=300, cwd=tmp_path)
+    assert p.returncode == 2 and "different problem" in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    assert [(t.number, t.state, t.values) for t in _trials(pg_url, "c")] == before
+
+
+@pytest.mark.parametrize("kind", ["wrong password", "unreachable"])
+def test_a_bad_storage_url_is_one_line_exit_2_and_no_password(tmp_path, kind):
+    from sqlalchemy.engine import make_url
+
+    if kind == "wrong password":
+        url = make_url(_require_url()).set(password="not-the-Secret-42").render_as_string(hide_password=False)
+    else:
+        url = "postgresql://flipflow:not-the-Secret-42@127.0.0.1:9/flipflow"
+    p = subprocess.run(_worker_cmd(TWO, url, "x", "--n-trials", 2), capture_output=True, text=True, timeout=120,
+                       cwd=tmp_path)
+    assert p.returncode == 2
+    assert len(p.stderr.strip().splitlines()) == 1 and "storage" in p.stderr
+    assert "not-the-Secret-42" not in p.stderr and "not-the-Secret-42" not in p.stdout
