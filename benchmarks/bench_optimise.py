@@ -1,17 +1,22 @@
-"""Full-model evaluations that TPE, NSGA-II and random search need to come within 1 % of the grid optimum
-on the two-variable test problem (k2x, operating frequency, panel stress <= 500 kPa; 20 elements,
-10 cycles), and study throughput with --jobs 1 and --jobs 2.
+"""Full-model evaluations that the surrogate method, TPE, NSGA-II and random search need to come within 1 % of
+the grid optimum on the two-variable test problem (k2x, operating frequency, panel stress <= 500 kPa;
+20 elements, 10 cycles), then study throughput with --jobs 1 and --jobs 2 (journal file) and with 1, 2 and
+4 ``flipflow worker`` processes on one PostgreSQL study (when a server URL is given).
 
-Run: python benchmarks/bench_optimise.py [--seeds 1 2 3] [--budget 150]
+Run: python benchmarks/bench_optimise.py [--seeds 1 2 3 4 5] [--budget 200]
+         [--postgres postgresql://user:pw@127.0.0.1/db]   (a role that may create databases)
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
+import uuid
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +28,7 @@ from flipflow_opt.study.config import load_config, parse_config
 from flipflow_opt.study.optimise_study import RunOptions, run_optimise_study
 
 TWO = Path(__file__).resolve().parents[1] / "tests" / "data" / "two_variable.toml"
+METHODS = ("surrogate", "tpe", "nsga2", "random")
 
 
 def grid_optimum(n: int = 25) -> float:
@@ -34,7 +40,8 @@ def grid_optimum(n: int = 25) -> float:
     return float(np.max(np.where(st <= 500_000.0, acc, -np.inf)))
 
 
-def evaluations_to_target(method: str, seed: int, budget: int, target: float, root: Path) -> tuple[int | None, float]:
+def evaluations_to_target(method: str, seed: int, budget: int, target: float, root: Path) -> tuple[int | None, float, int]:
+    """(evaluations until the best feasible is within 1 % of ``target`` or None, best value, evaluations run)."""
     d = load_config(TWO).model_dump(mode="json")
     d["method"].update(name=method, n_trials=budget)
     d["study"].update(seed=seed, name=f"{method}{seed}")
@@ -42,14 +49,52 @@ def evaluations_to_target(method: str, seed: int, budget: int, target: float, ro
     df = pd.read_csv(out / "trials.csv").sort_values("trial")
     vals = np.where(df["feasible"], df["panel_max_acceleration_g"], -np.inf)
     hit = np.flatnonzero(np.maximum.accumulate(vals) >= 0.99 * target)
-    return (int(hit[0]) + 1 if hit.size else None), float(vals.max())
+    return (int(hit[0]) + 1 if hit.size else None), float(vals.max()), len(df)
+
+
+def _fresh_database(url: str) -> tuple[str, callable]:
+    import psycopg
+    from sqlalchemy.engine import make_url
+
+    base = make_url(url)
+    name = f"flipflow_bench_{uuid.uuid4().hex[:8]}"
+    info = dict(host=base.host or "127.0.0.1", port=base.port or 5432, user=base.username, password=base.password,
+                dbname=base.database)
+    with psycopg.connect(**info, autocommit=True) as conn:
+        conn.execute(f'CREATE DATABASE "{name}"')
+
+    def drop():
+        with psycopg.connect(**info, autocommit=True) as conn:
+            conn.execute(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)')
+
+    return base.set(database=name).render_as_string(hide_password=False), drop
+
+
+def worker_throughput(url: str, workers: int, trials: int, cwd: Path) -> float:
+    """Trials per second of ``workers`` worker processes finishing one study of ``trials`` trials."""
+    db, drop = _fresh_database(url)
+    try:
+        cmd = [sys.executable, "-m", "flipflow_opt.study.cli", "worker", str(TWO), "--storage", db, "--name", "w",
+               "--n-trials", str(trials), "--quiet"]
+        # the study is created (and numba's cache warmed) by one short run before timing
+        subprocess.run(cmd[:-3] + ["--n-trials", "1", "--quiet"], check=True, cwd=cwd)
+        t0 = time.perf_counter()
+        procs = [subprocess.Popen(cmd, cwd=cwd) for _ in range(workers)]
+        if any(p.wait() != 0 for p in procs):
+            raise RuntimeError("a worker failed")
+        return (trials - 1) / (time.perf_counter() - t0)
+    finally:
+        drop()
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
-    ap.add_argument("--budget", type=int, default=150)
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
+    ap.add_argument("--budget", type=int, default=200)
+    ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     ap.add_argument("--throughput-trials", type=int, default=40)
+    ap.add_argument("--postgres", default=os.environ.get("FLIPFLOW_TEST_POSTGRES_URL"),
+                    help="PostgreSQL URL of a role that may create databases (default $FLIPFLOW_TEST_POSTGRES_URL)")
     args = ap.parse_args(argv)
     print(machine_info())
     target = grid_optimum()
@@ -57,20 +102,21 @@ def main(argv=None) -> int:
     root = Path(tempfile.mkdtemp(prefix="bench-opt-"))
     med = {}
     try:
-        for method in ("tpe", "nsga2", "random"):
+        for method in args.methods:
             counts = []
             for s in args.seeds:
-                n, best = evaluations_to_target(method, s, args.budget, target, root)
+                n, best, ran = evaluations_to_target(method, s, args.budget, target, root)
                 counts.append(n)
-                print(f"{method:7s} seed {s}: {'not reached' if n is None else f'{n:4d} evaluations'} "
-                      f"(best {best:.3f} g in {args.budget})")
+                print(f"{method:9s} seed {s}: {'not reached' if n is None else f'{n:4d} evaluations'} "
+                      f"(best {best:.3f} g in {ran} evaluations)", flush=True)
             reached = [c if c is not None else args.budget + 1 for c in counts]
             med[method] = float(np.median(reached))
-            print(f"{method:7s} median evaluations to the target: {med[method]:.0f}"
-                  f"{' (> budget counts as budget + 1)' if None in counts else ''}")
-        for method in ("tpe", "nsga2"):
-            ratio = med[method] / med["random"]
-            print(f"{method} / random: {ratio:.2f} (goal <= 0.33: {'met' if ratio <= 1 / 3 else 'NOT met'})")
+            print(f"{method:9s} median evaluations to the target: {med[method]:.0f}"
+                  f"{' (not reached counts as budget + 1)' if None in counts else ''}", flush=True)
+        if "random" in med:
+            for method in [m for m in med if m != "random"]:
+                ratio = med[method] / med["random"]
+                print(f"{method} / random: {ratio:.2f} (goal <= 0.33: {'met' if ratio <= 1 / 3 else 'NOT met'})")
         cfg = load_config(TWO)
         rates = {}
         for jobs in (1, 2):
@@ -78,8 +124,15 @@ def main(argv=None) -> int:
             t0 = time.perf_counter()
             run_optimise_study(cfg, out, quiet=True, options=RunOptions(n_trials=args.throughput_trials, jobs=jobs))
             rates[jobs] = args.throughput_trials / (time.perf_counter() - t0)
-            print(f"--jobs {jobs}: {rates[jobs]:.2f} trials/s")
+            print(f"journal --jobs {jobs}: {rates[jobs]:.2f} trials/s", flush=True)
         print(f"throughput ratio jobs 2 / jobs 1: {rates[2] / rates[1]:.2f}x")
+        if args.postgres:
+            pg = {}
+            for w in (1, 2, 4):
+                pg[w] = worker_throughput(args.postgres, w, args.throughput_trials + 1, root)
+                print(f"PostgreSQL {w} worker(s): {pg[w]:.2f} trials/s ({pg[w] / pg[1]:.2f}x one worker)", flush=True)
+        else:
+            print("PostgreSQL workers: skipped (give --postgres URL or set FLIPFLOW_TEST_POSTGRES_URL)")
     finally:
         shutil.rmtree(root, ignore_errors=True)
     return 0

@@ -14,18 +14,14 @@ import time
 import uuid
 from pathlib import Path
 
-import numpy as np
 import optuna
 import pandas as pd
 import pytest
 
 from flipflow_opt.optimise.runner import counted, open_storage
-from flipflow_opt.pipeline import evaluate_many
-from flipflow_opt.study.config import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 TWO = ROOT / "tests" / "data" / "two_variable.toml"
-LIMIT = 500_000.0
 URL = os.environ.get("FLIPFLOW_TEST_POSTGRES_URL")
 
 
@@ -73,7 +69,7 @@ def _trials(url, name):
     return optuna.load_study(study_name=name, storage=open_storage(url)).get_trials(deepcopy=False)
 
 
-def test_three_workers_run_the_grid_exactly_once_and_find_its_optimum(tmp_path, pg_url):
+def test_three_workers_run_the_grid_exactly_once_and_find_its_optimum(tmp_path, pg_url, grid_optimum):
     """A 13 x 13 grid search (169 trials, a subset of the dense 25 x 25 grid) split over three workers."""
     cfg_path = _config(tmp_path, "grid", grid_points=13)
     n = 13 * 13
@@ -88,14 +84,8 @@ def test_three_workers_run_the_grid_exactly_once_and_find_its_optimum(tmp_path, 
     assert len(params) == n  # each grid point evaluated once: none twice, none lost
     workers = {t.user_attrs["worker"] for t in trials}
     assert len(workers) == 3  # all three took part
-    # the best feasible objective against an independent evaluation of the same 25 x 25 grid
-    pb = load_config(TWO).build_problem()
-    K, F = np.linspace(50_000, 62_000, 25), np.linspace(13.0, 13.5, 25)
-    recs = evaluate_many([pb.design({"k2x": k, "operating_hz": f}) for k in K for f in F], processes=2, quiet=True,
-                         cache=None)
-    acc = np.array([r["panel_max_acceleration_g"] for r in recs])
-    stress = np.array([r["panel_max_stress_pa"] for r in recs])
-    grid_best = float(np.max(np.where(stress <= LIMIT, acc, -np.inf)))
+    # the best feasible objective against an independent evaluation of the dense 25 x 25 grid (conftest)
+    grid_best = grid_optimum["acc"]
     feas = [t.values[0] for t in trials if all(c <= 0 for c in t.user_attrs["constraints"])]
     assert max(feas) >= 0.99 * grid_best
 

@@ -1,4 +1,5 @@
-"""Optimisation of designs: the problem contract and Optuna studies (TPE, NSGA-II, random, grid)."""
+"""Optimisation of designs: the problem contract and Optuna studies (TPE, NSGA-II, random, grid,
+surrogate-assisted), damping-drift robustness and distributed workers (PostgreSQL)."""
 
 from flipflow_opt.optimise.problem import ALIASES, Constraint, Objective, Problem, Variable
 from flipflow_opt.optimise.runner import METHODS, MethodSpec, counted, run_study

@@ -14,7 +14,12 @@ from dataclasses import dataclass, field
 
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.pipeline.design import Design, get_path, replace_path
+from flipflow_opt.optimise.robustness import ROBUST_METRICS, Robustness
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
+
+#: Metrics an objective or constraint may name: the record's, plus the robustness metrics (with a
+#: :class:`Robustness` spec on the problem).
+PROBLEM_METRICS = NUMERIC_METRICS + ROBUST_METRICS
 
 #: Short names of design variables (the paper's symbols) → dotted design paths.
 ALIASES = {
@@ -61,8 +66,8 @@ class Objective:
     direction: str = "maximize"
 
     def __post_init__(self):
-        if self.metric not in NUMERIC_METRICS:
-            raise ParameterError("metric", self.metric, f"a numeric metric ({', '.join(NUMERIC_METRICS)})")
+        if self.metric not in PROBLEM_METRICS:
+            raise ParameterError("metric", self.metric, f"a numeric metric ({', '.join(PROBLEM_METRICS)})")
         if self.direction not in ("maximize", "minimize"):
             raise ParameterError("direction", self.direction, "'maximize' or 'minimize'")
 
@@ -77,8 +82,8 @@ class Constraint:
     lower: float | None = None
 
     def __post_init__(self):
-        if self.metric not in NUMERIC_METRICS:
-            raise ParameterError("metric", self.metric, f"a numeric metric ({', '.join(NUMERIC_METRICS)})")
+        if self.metric not in PROBLEM_METRICS:
+            raise ParameterError("metric", self.metric, f"a numeric metric ({', '.join(PROBLEM_METRICS)})")
         if self.upper is None and self.lower is None:
             raise ParameterError(f"{self.metric}", None, "an upper or a lower bound")
         if self.upper is not None and self.lower is not None and self.lower >= self.upper:
@@ -110,12 +115,19 @@ class Problem:
     constraints: tuple = ()
     ties: dict = field(default_factory=lambda: dict(DEFAULT_TIES))
     unconverged_infeasible: bool = True
+    robustness: Robustness | None = None
 
     def __post_init__(self):
         if not self.variables:
             raise ParameterError("variables", self.variables, "at least one design variable")
         if not self.objectives:
             raise ParameterError("objectives", self.objectives, "at least one objective")
+        if self.robustness is None:
+            for m in [o.metric for o in self.objectives] + [c.metric for c in self.constraints]:
+                if m in ROBUST_METRICS:
+                    raise ParameterError("robustness", None, f"a Robustness spec for the metric {m!r}")
+        elif not isinstance(self.robustness, Robustness):
+            raise ParameterError("robustness", self.robustness, "None or a Robustness")
         names = [v.name for v in self.variables]
         if len(set(names)) != len(names):
             raise ParameterError("variables", names, "unique names")
@@ -145,6 +157,17 @@ class Problem:
         for y, (x, f) in self.active_ties().items():
             d = replace_path(d, y, f * by_path[x])
         return d
+
+    def evaluate(self, design: Design) -> dict:
+        """The full-model record of a design, with the robustness metrics when the problem has a spec
+        (the drift corners' own results under the key ``robust_corners``)."""
+        from flipflow_opt.optimise.robustness import robustness_metrics
+        from flipflow_opt.pipeline.evaluation import evaluate
+
+        rec = evaluate(design)
+        if self.robustness is not None and rec["status"] == "ok":
+            rec = {**rec, **robustness_metrics(design, rec, self.robustness, evaluate)}
+        return rec
 
     def constraint_labels(self) -> list[str]:
         """Names of the constraint values (plus the settling constraint)."""

@@ -33,7 +33,6 @@ from flipflow_opt.optimise.distributed import (
 )
 from flipflow_opt.optimise.problem import Problem
 from flipflow_opt.pipeline.cache import code_version
-from flipflow_opt.pipeline.evaluation import evaluate
 
 METHODS = ("tpe", "nsga2", "random", "grid", "surrogate")
 
@@ -174,9 +173,12 @@ def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> No
     t0 = time.perf_counter()
     try:
         design = problem.design(trial.params)
-        rec = evaluate(design)
+        rec = problem.evaluate(design)
     except ParameterError as err:
         rec = {"status": f"failed: {err}"}
+    corners = rec.pop("robust_corners", None)
+    if corners is not None:
+        trial.set_user_attr("robust_corners", corners)
     objs, cons = problem.assess(rec)
     try:
         _tell(study, problem, trial, rec, objs, cons, time.perf_counter() - t0, quiet)

@@ -12,11 +12,13 @@ import pandas as pd
 from matplotlib.figure import Figure
 from optuna.trial import TrialState
 
-from flipflow_opt.optimise.runner import derived_seed
+from flipflow_opt.optimise.runner import WORKER_SEED_OFFSET, derived_seed
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.study import plots
 from flipflow_opt.study.output import write_json
 from flipflow_opt.study.plots import markdown_table
+from flipflow_opt.optimise.distributed import redact_url
+from flipflow_opt.optimise.robustness import drift_regressions, regression_sweep_designs
 from flipflow_opt.study.provenance import provenance
 
 
@@ -38,6 +40,7 @@ def trials_table(cfg, study) -> pd.DataFrame:
                          else t.user_attrs.get("fail_reason", ""))
         row["duration_s"] = t.user_attrs.get("duration_s")
         row["code_version"] = t.user_attrs.get("code_version")
+        row["worker"] = t.user_attrs.get("worker", "")
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -81,18 +84,28 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
         pareto = feas[_pareto_mask(a)].sort_values(xm)
     # the paper's design and the drift sensitivity of the best design
     extra = [problem.base]  # the paper's design (the machine's base) on the study's model settings
-    drift_labels = []
+    drift_labels, sweeps, n_sweep = [], {}, 0
     if best is not None:
         bd = problem.design({v.name: float(best[f"param_{v.name}"]) for v in problem.variables})
-        for name in ("xi_x", "z_x"):
+        for name in ("xi_x", "z_x") if bd.body.xi_x is not None else ("z_x",):  # a fractional spring has no xi_x
             for f in (0.8, 1.2):
                 d = bd.replace_path(f"body.{name}", getattr(bd.body, name) * f)
                 y = name.replace("_x", "_y")
                 d = d.replace_path(f"body.{y}", getattr(d.body, name))  # the y group drifts with x
                 extra.append(d)
                 drift_labels.append(f"{name} × {f:g}")
+        if bd.body.xi_x is not None:  # the paper's regressions through the best design (their validity domain)
+            sweeps = regression_sweep_designs(bd, cfg.robustness.drift if cfg.robustness else 0.2)
+            for pts in sweeps.values():
+                extra += [d for _, d in pts]
+                n_sweep += len(pts)
     recs = evaluate_many(extra, processes=min(2, os.cpu_count() or 1), quiet=True)
-    paper_rec, drift_recs = recs[0], recs[1:]
+    paper_rec, drift_recs = recs[0], recs[1:len(recs) - n_sweep]
+    regressions = None
+    if sweeps:
+        it = iter(recs[len(recs) - n_sweep:])
+        regressions = drift_regressions(bd, sweeps, {k: [next(it) for _ in pts] for k, pts in sweeps.items()},
+                                        cfg.robustness.drift if cfg.robustness else 0.2)
     stage = Path(tempfile.mkdtemp(prefix=".outputs-", dir=out_dir))
     try:
         df.to_csv(stage / "trials.csv", index=False)
@@ -100,11 +113,15 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
         if best is not None:
             write_json(stage / "best.json", _best_json(problem, best))
         _figures(stage, cfg, df, pareto, paper_rec, xm, ym)
-        _report(stage, cfg, study, df, best, pareto, paper_rec, list(zip(drift_labels, drift_recs)), storage_url)
-        seeds = {"study": cfg.study.seed, "workers": [derived_seed(cfg.study.seed, j) for j in range(4)]}
+        _report(stage, cfg, study, df, best, pareto, paper_rec, list(zip(drift_labels, drift_recs)), storage_url,
+                regressions)
+        joined = int(study.user_attrs.get("workers_joined", 0))
+        seeds = {"study": cfg.study.seed, "jobs": [derived_seed(cfg.study.seed, j) for j in range(4)],
+                 "workers": [derived_seed(cfg.study.seed, WORKER_SEED_OFFSET + k) for k in range(joined)],
+                 "trial_workers": sorted({str(t.user_attrs.get("worker", "")) for t in study.trials} - {""})}
         write_json(stage / "provenance.json", provenance(cfg, config_path, seeds=seeds,
                                                          extra={"problem_hash": cfg.problem_hash(),
-                                                                "storage": storage_url}))
+                                                                "storage": redact_url(storage_url)}))
         for p in stage.iterdir():
             os.replace(p, out_dir / p.name)
     finally:
@@ -206,7 +223,7 @@ def _fmt(v, digits=4):
         return str(v)
 
 
-def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url):
+def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, regressions=None):
     problem = cfg.build_problem()
     o0 = cfg.objectives[0]
     n_fail = int((df["state"] == "FAIL").sum()) if len(df) else 0
@@ -219,7 +236,7 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url):
              "", "Objectives: " + ", ".join(f"{o.direction} `{o.metric}`" for o in cfg.objectives) + ". Constraints: "
              + (", ".join(f"`{lab}`" for lab in problem.constraint_labels()) or "none") + ".", "",
              f"Method `{cfg.method.name}`, seed {cfg.study.seed}, {len(df)} trials in storage ({n_fail} failed, of which "
-             f"{n_stale} stale), problem hash `{cfg.problem_hash()[:12]}`, storage `{storage_url}`.", ""]
+             f"{n_stale} stale), problem hash `{cfg.problem_hash()[:12]}`, storage `{redact_url(storage_url)}`.", ""]
     if best is None:
         lines += ["## Result", "", "**No feasible design was found.** Widen the variable ranges, relax the constraints "
                   "or raise the budget (`--n-trials`).", ""]
@@ -240,6 +257,7 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url):
             if c.lower is not None:
                 margins.append({"constraint": f"{c.metric} ≥ {c.lower:g}", "value": _fmt(v),
                                 "margin": f"{100 * (v - c.lower) / abs(c.lower):+.2f} %"})
+        margins += _robust_margins(cfg, best)
         base = float(best[o0.metric])
         drift_rows = [{"drift": lab, o0.metric: _fmt(r.get(o0.metric)),
                        "change": (f"{100 * (float(r[o0.metric]) / base - 1):+.1f} %" if r.get("status") == "ok" else r.get("status")),
@@ -251,11 +269,93 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url):
                   "Sensitivity of the best design to ±20 % drift of the rubber damping (ageing, temperature):", "",
                   markdown_table(drift_rows), "", f"Pareto set: {len(pareto)} feasible non-dominated trials "
                   "(`pareto.csv`, figure `pareto_front`).", ""]
+    lines += _robustness_section(cfg, study, best)
+    lines += _regression_section(regressions, best)
+    lines += _surrogate_section(cfg, study)
     lines += ["## Reproduce", "", "```bash", f"flipflow run {cfg.study.name or 'CONFIG'}.toml   # resumes to the budget",
               f"flipflow report {cfg.study.name or 'NAME'}        # rebuilds these outputs from the storage", "```", "",
               "## Figures", "", "- `pareto_front.png` / `.svg`", "- `convergence.png` / `.svg`",
               "- `importance.png` / `.svg`", ""]
     (stage / "report.md").write_text("\n".join(lines), encoding="utf-8")
+
+
+def _robust_margins(cfg, best) -> list[dict]:
+    """Margin rows of the robustness constraints at the best design."""
+    r, out = cfg.robustness, []
+    if r is None:
+        return out
+    for metric, bound in (("robust_acceleration_drop", r.max_acceleration_drop), ("robust_stress_rise", r.max_stress_rise)):
+        if bound is not None:
+            v = float(best[metric])
+            out.append({"constraint": f"{metric} ≤ {bound:g} (±{100 * r.drift:g} % damping drift)", "value": _fmt(v),
+                        "margin": f"{100 * (bound - v):+.2f} points"})
+    return out
+
+
+def _robustness_section(cfg, study, best) -> list[str]:
+    """The drift corners of the best design (only with a ``[robustness]`` table)."""
+    r = cfg.robustness
+    if r is None or best is None:
+        return []
+    trial = study.trials[int(best["trial"])]
+    corners = trial.user_attrs.get("robust_corners") or []
+    rows = [{"xi_x factor": c["xi_factor"], "z_x factor": c["z_factor"],
+             "panel_max_acceleration_g": _fmt(c["panel_max_acceleration_g"]),
+             "change": f"{100 * (c['panel_max_acceleration_g'] / float(best['panel_max_acceleration_g']) - 1):+.1f} %",
+             "panel_max_stress_pa": _fmt(c["panel_max_stress_pa"]),
+             "stress change": f"{100 * (c['panel_max_stress_pa'] / float(best['panel_max_stress_pa']) - 1):+.1f} %"}
+            for c in corners]
+    limits = ", ".join(f"{k.replace('_', ' ')} ≤ {v:g}" for k, v in
+                       (("max_acceleration_drop", r.max_acceleration_drop), ("max_stress_rise", r.max_stress_rise))
+                       if v is not None) or "reported only"
+    return ["## Robustness to damping drift", "",
+            f"Every trial was also evaluated with the full model at the four corners of `xi_x`, `z_x` × (1 ± {r.drift:g}) "
+            f"(the y values follow where tied); limits: {limits}. At the best design the acceleration falls by at most "
+            f"{100 * float(best['robust_acceleration_drop']):.1f} % and the stress rises by at most "
+            f"{100 * float(best['robust_stress_rise']):.1f} %:", "", markdown_table(rows) if rows else "no corner data", ""]
+
+
+def _regression_section(reg, best) -> list[str]:
+    """The paper's regression forms fitted through the best design, with elasticities."""
+    if reg is None or best is None:
+        return []
+    if "error" in reg:
+        return ["## Damping regressions at the best design", "", f"Not fitted: {reg['error']}.", ""]
+    rows = [{"variable": k, "form (AICc)": f["model"], "R²": _fmt(f["r2"], 5), "RSS": _fmt(f["rss"]),
+             "MSR": _fmt(f["msr"]), "identifiable": f["identifiable"], "elasticity at the best": _fmt(f["elasticity"], 3),
+             "fitted range": f"[{f['domain'][0]:.4g}, {f['domain'][1]:.4g}]"} for k, f in reg["fits"].items()]
+    text = (f"Seven-point full-model sweeps of `xi_x` and of `z_x` through the best design (every other variable at its "
+            f"value there: the regressions' validity domain), fitted with the paper's forms (eq 30, eq 31, linear). "
+            f"Together they predict a worst-corner fall of `{reg['metric']}` of {100 * reg['predicted_drop']:.1f} %")
+    if "robust_acceleration_drop" in best and best["robust_acceleration_drop"] == best["robust_acceleration_drop"]:
+        text += f" against {100 * float(best['robust_acceleration_drop']):.1f} % from the perturbed full-model corners"
+    return ["## Damping regressions at the best design", "", text + ".", "", markdown_table(rows), ""]
+
+
+def _surrogate_section(cfg, study) -> list[str]:
+    """Report lines of the surrogate method: full-model evaluations used, the stop rule, the surrogate
+    error at the best feasible design (none for the other methods)."""
+    if cfg.method.name != "surrogate":
+        return []
+    from flipflow_opt.optimise.runner import make_sampler
+
+    s = make_sampler(cfg.build_problem(), cfg.method_spec(), cfg.study.seed).summary(study)
+    tol = f"{100 * s['tolerance']:g} %"
+    lines = ["## Surrogate-assisted search", "",
+             f"{s['evaluations']} full-model evaluations: {s['n_doe']} DOE (Sobol', planned {s['n_doe_planned']}), "
+             f"{s['n_infill']} infill (surrogate optimum by IPOPT), {s['n_explore']} exploration (constrained EI). "
+             + (f"**Converged**: the last infill agreed with the full model within {tol} and is the best feasible "
+                f"design (to {tol})." if s["converged"] else f"Not converged within {tol}: the budget ended the search."), ""]
+    if "objective_error" in s:
+        cerr = ", ".join(f"{100 * e:.3g} %" for e in s["constraint_errors"]) or "none"
+        where = (f"the converged trial {s['optimum_trial']}" if s["converged"] else
+                 f"the best feasible design (trial {s['optimum_trial']})")
+        also = (f" (the best feasible trial is {s['best_trial']}, within the tolerance)"
+                if s["converged"] and s["best_trial"] != s["optimum_trial"] else "")
+        lines += [f"At the optimum, {where}{also}: surrogate {_fmt(s['predicted_objective'])} vs full model "
+                  f"{_fmt(s['objective'])} for `{cfg.objectives[0].metric}`, error {100 * s['objective_error']:.3g} % "
+                  f"(tolerance {tol}); constraint-value errors (of the bound) {cerr}; prediction {s['prediction']}.", ""]
+    return lines
 
 
 def _paper_value(problem, path):

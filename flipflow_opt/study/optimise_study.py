@@ -34,6 +34,8 @@ from flipflow_opt.optimise.runner import (
     run_worker,
     uses_heartbeat,
 )
+from flipflow_opt.optimise.problem import PROBLEM_METRICS
+from flipflow_opt.optimise.robustness import Robustness, drifted_design
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
 from flipflow_opt.study.config import (
     ConfigError,
@@ -101,6 +103,18 @@ class MethodSection(ConfigModel):
     max_elasticity: dict[str, Annotated[float, Field(gt=0.0, lt=1e6)]] = {}  # variable → |∂ln f/∂ln x| bound
 
 
+class RobustnessSection(ConfigModel):
+    """``[robustness]``: the damping-drift robustness constraint (see flipflow_opt.optimise.robustness).
+
+    Each trial is also evaluated with ``xi_x`` and ``z_x`` scaled by ``1 ± drift`` (four corners, full
+    model); ``max_acceleration_drop`` bounds the fall of the panel acceleration and ``max_stress_rise`` the
+    rise of the panel stress over those corners, as fractions of the nominal values."""
+
+    drift: float = Field(default=0.2, gt=0.0, lt=1.0)
+    max_acceleration_drop: float | None = Field(default=None, gt=-1.0, lt=10.0)
+    max_stress_rise: float | None = Field(default=None, gt=-1.0, lt=10.0)
+
+
 class StorageSection(ConfigModel):
     """``[storage]``: an Optuna storage URL (default: a journal file in ``results/NAME/``)."""
 
@@ -114,6 +128,7 @@ class OptimiseStudyConfig(StudyConfig):
     objectives: list[ObjectiveSpec] = Field(min_length=1)
     constraints: list[ConstraintSpec] = []
     method: MethodSection = MethodSection()
+    robustness: RobustnessSection | None = None
     storage: StorageSection = StorageSection()
 
     def check_physics(self) -> None:
@@ -144,22 +159,39 @@ class OptimiseStudyConfig(StudyConfig):
         for name, v in self.design.variables.items():
             variables.append(with_key_prefix(f"design.variables.{name}",
                                              lambda n=name, v=v: Variable(n, v.low, v.high, v.log)))
+        known = PROBLEM_METRICS if self.robustness is not None else NUMERIC_METRICS
         for i, o in enumerate(self.objectives):
-            if o.metric not in NUMERIC_METRICS:
-                raise config_error(f"objectives[{i}].metric", o.metric, f"a metric name ({', '.join(NUMERIC_METRICS)})")
+            if o.metric not in known:
+                raise config_error(f"objectives[{i}].metric", o.metric, f"a metric name ({', '.join(known)})")
         objectives = tuple(Objective(o.metric, o.direction) for o in self.objectives)
         constraints = []
         for i, c in enumerate(self.constraints):
-            if c.metric not in NUMERIC_METRICS:
-                raise config_error(f"constraints[{i}].metric", c.metric, f"a metric name ({', '.join(NUMERIC_METRICS)})")
+            if c.metric not in known:
+                raise config_error(f"constraints[{i}].metric", c.metric, f"a metric name ({', '.join(known)})")
             constraints.append(with_key_prefix(f"constraints[{i}]", lambda c=c: Constraint(c.metric, c.upper, c.lower)))
+        robust = self._robustness(base)
+        if robust is not None:
+            if robust.max_acceleration_drop is not None:
+                constraints.append(Constraint("robust_acceleration_drop", upper=robust.max_acceleration_drop))
+            if robust.max_stress_rise is not None:
+                constraints.append(Constraint("robust_stress_rise", upper=robust.max_stress_rise))
         try:
             return Problem(base, tuple(variables), objectives, tuple(constraints),
                            ties=dict(DEFAULT_TIES) if self.design.ties else {},
-                           unconverged_infeasible=self.design.unconverged_infeasible)
+                           unconverged_infeasible=self.design.unconverged_infeasible, robustness=robust)
         except ValueError as err:
             field = getattr(err, "field", "")
             raise ConfigError(f"design.variables.{field}: {err}") from None
+
+    def _robustness(self, base) -> Robustness | None:
+        """The robustness spec (None without a ``[robustness]`` table); checks the machine can drift."""
+        r = self.robustness
+        if r is None:
+            return None
+        spec = with_key_prefix("robustness", lambda: Robustness(r.drift, r.max_acceleration_drop, r.max_stress_rise))
+        if "xi_x" not in self.design.variables:
+            with_key_prefix("robustness", lambda: drifted_design(base, 1.0, 1.0))
+        return spec
 
     def problem_hash(self) -> str:
         """Hash of the problem-defining part (not the budget, storage or output options)."""
@@ -167,6 +199,8 @@ class OptimiseStudyConfig(StudyConfig):
         d["method"].pop("n_trials", None)
         part = {k: d[k] for k in ("machine", "design", "objectives", "constraints", "method")}
         part["seed"] = d["study"]["seed"]
+        if d.get("robustness") is not None:  # absent: the hash of a study made before the option existed
+            part["robustness"] = d["robustness"]
         return hashlib.sha256(json.dumps(part, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
     def method_spec(self) -> MethodSpec:

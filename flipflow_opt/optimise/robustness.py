@@ -1,0 +1,146 @@
+"""Robustness to rubber ageing and temperature: how much the panel acceleration may fall, or the panel
+stress rise, when the shear-spring damping drifts.
+
+The drift scales the damping ratio ``xi_x`` and the damping ratio between the spring sets ``z_x`` by
+``(1 ± drift)`` independently (default ±20 %); the y values follow their x values when the body ties
+them (``xi_y = xi_x``, ``z_y = z_x``, as the paper's machine does), since one rubber compound ages as a
+whole. The response is evaluated with the full model at the four corners of that box: the
+acceleration falls monotonically with ξ and z in the paper's regressions (eqs 30–31), so the worst case
+of a monotone response over the box lies on a corner.
+
+Metrics added to the record (usable as constraints by name):
+
+* ``robust_acceleration_drop`` [-]: ``(a0 − min a_corner)/a0`` (negative if every corner is higher);
+* ``robust_stress_rise`` [-]: ``(max σ_corner − σ0)/σ0``;
+* ``robust_min_acceleration_g`` [g], ``robust_max_stress_pa`` [Pa]: the worst corner values.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+from flipflow_opt._validation import ParameterError, check_positive
+from flipflow_opt.pipeline.design import Design
+
+ROBUST_METRICS = ("robust_acceleration_drop", "robust_stress_rise", "robust_min_acceleration_g",
+                  "robust_max_stress_pa")
+
+
+@dataclass(frozen=True)
+class Robustness:
+    """Damping drift of the robustness constraint.
+
+    Parameters
+    ----------
+    drift : float
+        Fractional drift of ``xi_x`` and ``z_x`` [-], ``0 < drift < 1`` (default 0.2: ±20 %).
+    max_acceleration_drop : float or None
+        Largest allowed fall of ``panel_max_acceleration_g`` over the drift box, as a fraction of the
+        nominal value [-] (None: not constrained, only reported).
+    max_stress_rise : float or None
+        Largest allowed rise of ``panel_max_stress_pa`` over the drift box, as a fraction [-].
+    """
+
+    drift: float = 0.2
+    max_acceleration_drop: float | None = None
+    max_stress_rise: float | None = None
+
+    def __post_init__(self):
+        check_positive("drift", self.drift)
+        if self.drift >= 1.0:
+            raise ParameterError("drift", self.drift, "a fraction < 1")
+        for name in ("max_acceleration_drop", "max_stress_rise"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and -1.0 < v < 10.0):
+                raise ParameterError(name, v, "None or a fraction in (-1, 10)")
+
+    @property
+    def factors(self) -> list[tuple[float, float]]:
+        """The corners ``(xi factor, z factor)`` of the drift box."""
+        lo, hi = 1.0 - self.drift, 1.0 + self.drift
+        return [(lo, lo), (lo, hi), (hi, lo), (hi, hi)]
+
+
+def drifted_design(design: Design, xi_factor: float, z_factor: float) -> Design:
+    """``design`` with ``xi_x`` and ``z_x`` scaled (and ``xi_y``, ``z_y`` where they equal their x value).
+
+    Raises ParameterError for a fractional x shear spring (its damping is ``shear_x.C``, not ``xi_x``)."""
+    b = design.body
+    if b.xi_x is None:
+        raise ParameterError("body.xi_x", None, "a Kelvin–Voigt x shear spring for the damping-drift robustness "
+                             "check (a fractional spring's damping is set by shear_x.C)")
+    kw = {"xi_x": b.xi_x * xi_factor, "z_x": b.z_x * z_factor}
+    if b.xi_y == b.xi_x:
+        kw["xi_y"] = kw["xi_x"]
+    if b.z_y == b.z_x:
+        kw["z_y"] = kw["z_x"]
+    return dataclasses.replace(design, body=dataclasses.replace(b, **kw))
+
+
+def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=None) -> dict:
+    """The robustness metrics of a design whose nominal ``record`` is known, from full-model evaluations at
+    the corners of the drift box (``evaluate(design) -> record``, default the pipeline's). A failed corner
+    evaluation makes the result ``{"status": "failed: robustness corner …"}``."""
+    if evaluate is None:
+        from flipflow_opt.pipeline.evaluation import evaluate
+    a0, s0 = float(record["panel_max_acceleration_g"]), float(record["panel_max_stress_pa"])
+    accs, stresses, corners = [], [], []
+    for fx, fz in spec.factors:
+        rec = evaluate(drifted_design(design, fx, fz))
+        if rec["status"] != "ok":
+            return {"status": f"failed: robustness corner xi x{fx:g}, z x{fz:g}: {rec['status']}"}
+        accs.append(float(rec["panel_max_acceleration_g"]))
+        stresses.append(float(rec["panel_max_stress_pa"]))
+        corners.append({"xi_factor": fx, "z_factor": fz, "panel_max_acceleration_g": accs[-1],
+                        "panel_max_stress_pa": stresses[-1]})
+    return {
+        "robust_acceleration_drop": (a0 - min(accs)) / a0,
+        "robust_stress_rise": (max(stresses) - s0) / s0,
+        "robust_min_acceleration_g": min(accs),
+        "robust_max_stress_pa": max(stresses),
+        "robust_corners": corners,
+    }
+
+
+def regression_sweep_designs(design: Design, drift: float = 0.2, n_points: int = 7) -> dict[str, list]:
+    """One-variable sweeps through ``design`` for the paper's damping regressions (eqs 30–31): ``xi_x`` (with
+    ``z_x`` fixed) and ``z_x`` (with ``xi_x`` fixed) over ``value·[1 − drift, 1 + drift]``, every other
+    field at its value in ``design`` — the regressions' validity domain. Returns ``{name: [(x, design)]}``."""
+    out = {}
+    for name, (fx, fz) in (("xi_x", (1.0, 0.0)), ("z_x", (0.0, 1.0))):
+        factors = [1.0 - drift + 2.0 * drift * i / (n_points - 1) for i in range(n_points)]
+        pts = []
+        for f in factors:
+            d = drifted_design(design, f if fx else 1.0, f if fz else 1.0)
+            pts.append((getattr(d.body, name), d))
+        out[name] = pts
+    return out
+
+
+def drift_regressions(design: Design, sweeps: dict[str, list], records: dict[str, list], drift: float,
+                      metric: str = "panel_max_acceleration_g") -> dict:
+    """Fit the paper's regression forms (AICc choice among eq 30, eq 31 and linear) to the sweeps of
+    :func:`regression_sweep_designs` and return, per variable, the chosen form, R², RSS, MSR and the
+    elasticity ``d ln y/d ln x`` at the design, plus the drop over the drift corners that the two fits
+    predict together (a separable estimate: ``y(s·ξ, t·z)/y0 ≈ f_ξ(s·ξ)/f_ξ(ξ) · f_z(t·z)/f_z(z)``)."""
+    from surrogates.regression import select_model
+
+    fits, ratio = {}, {}
+    for name, pts in sweeps.items():
+        ok = [(x, r[metric]) for (x, _), r in zip(pts, records[name]) if r.get("status") == "ok"]
+        if len(ok) < 6:
+            return {"error": f"{name} sweep: only {len(ok)} of {len(pts)} evaluations succeeded"}
+        xs, ys = zip(*ok)
+        sel = select_model(xs, ys, cv=False)
+        m = sel.winner
+        x0 = float(getattr(design.body, name))
+        fits[name] = {"model": m.name, "r2": m.r2, "rss": m.rss, "msr": m.msr, "identifiable": m.identifiable,
+                      "elasticity": float(m.elasticity(x0)), "domain": list(m.domain)}
+        ratio[name] = {f: float(m.predict(x0 * f) / m.predict(x0)) for f in (1.0 - drift, 1.0 + drift)}
+    corners = [ratio["xi_x"][fx] * ratio["z_x"][fz] for fx, fz in Robustness(drift).factors]
+    return {"metric": metric, "fits": fits, "predicted_drop": 1.0 - min(corners)}
+
+
+__all__ = ["ROBUST_METRICS", "Robustness", "drift_regressions", "drifted_design", "regression_sweep_designs",
+           "robustness_metrics"]
