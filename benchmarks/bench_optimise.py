@@ -70,19 +70,37 @@ def _fresh_database(url: str) -> tuple[str, callable]:
     return base.set(database=name).render_as_string(hide_password=False), drop
 
 
-def worker_throughput(url: str, workers: int, trials: int, cwd: Path) -> float:
-    """Trials per second of ``workers`` worker processes finishing one study of ``trials`` trials."""
+def full_model_config(root: Path) -> Path:
+    """The two-variable problem on the full model (default panel and solver settings)."""
+    text = TWO.read_text()
+    cheap = "[machine.panel]\nn_elements = 20\n[machine.solver]\nn_cycles = 10\n"
+    if cheap not in text:
+        raise RuntimeError(f"{TWO} no longer has the cheap settings this benchmark removes")
+    p = root / "two_variable_full.toml"
+    p.write_text(text.replace(cheap, ""))
+    return p
+
+
+def worker_throughput(url: str, workers: int, trials: int, cwd: Path, config: Path = TWO) -> float:
+    """Trials per second of ``workers`` worker processes finishing one study of ``trials`` trials, from the first
+    timed trial's start to the last one's end."""
     db, drop = _fresh_database(url)
     try:
-        cmd = [sys.executable, "-m", "flipflow_opt.study.cli", "worker", str(TWO), "--storage", db, "--name", "w",
+        cmd = [sys.executable, "-m", "flipflow_opt.study.cli", "worker", str(config), "--storage", db, "--name", "w",
                "--n-trials", str(trials), "--quiet"]
         # the study is created (and numba's cache warmed) by one short run before timing
         subprocess.run(cmd[:-3] + ["--n-trials", "1", "--quiet"], check=True, cwd=cwd)
-        t0 = time.perf_counter()
         procs = [subprocess.Popen(cmd, cwd=cwd) for _ in range(workers)]
         if any(p.wait() != 0 for p in procs):
             raise RuntimeError("a worker failed")
-        return (trials - 1) / (time.perf_counter() - t0)
+        # steady-state rate from the storage's own timestamps (process start-up and imports excluded)
+        import optuna
+
+        from flipflow_opt.optimise.runner import open_storage
+
+        timed = [t for t in optuna.load_study(study_name="w", storage=open_storage(db)).trials if t.number > 0]
+        span = (max(t.datetime_complete for t in timed) - min(t.datetime_start for t in timed)).total_seconds()
+        return len(timed) / span
     finally:
         drop()
 
@@ -93,6 +111,7 @@ def main(argv=None) -> int:
     ap.add_argument("--budget", type=int, default=200)
     ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     ap.add_argument("--throughput-trials", type=int, default=40)
+    ap.add_argument("--full-model-trials", type=int, default=16, help="trials of the full-model worker throughput")
     ap.add_argument("--postgres", default=os.environ.get("FLIPFLOW_TEST_POSTGRES_URL"),
                     help="PostgreSQL URL of a role that may create databases (default $FLIPFLOW_TEST_POSTGRES_URL)")
     args = ap.parse_args(argv)
@@ -127,10 +146,13 @@ def main(argv=None) -> int:
             print(f"journal --jobs {jobs}: {rates[jobs]:.2f} trials/s", flush=True)
         print(f"throughput ratio jobs 2 / jobs 1: {rates[2] / rates[1]:.2f}x")
         if args.postgres:
-            pg = {}
-            for w in (1, 2, 4):
-                pg[w] = worker_throughput(args.postgres, w, args.throughput_trials + 1, root)
-                print(f"PostgreSQL {w} worker(s): {pg[w]:.2f} trials/s ({pg[w] / pg[1]:.2f}x one worker)", flush=True)
+            for label, config, n in (("cheap model", TWO, args.throughput_trials),
+                                     ("full model", full_model_config(root), args.full_model_trials)):
+                pg = {}
+                for w in (1, 2, 4):
+                    pg[w] = worker_throughput(args.postgres, w, n + 1, root, config)
+                    print(f"PostgreSQL {w} worker(s), {label}: {pg[w]:.2f} trials/s ({pg[w] / pg[1]:.2f}x one worker)",
+                          flush=True)
         else:
             print("PostgreSQL workers: skipped (give --postgres URL or set FLIPFLOW_TEST_POSTGRES_URL)")
     finally:

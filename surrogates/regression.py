@@ -759,7 +759,8 @@ class ExponentialDecay(RegressionModel):
         g = np.zeros((3, 3))
         g[0, 0] = ys
         g[1, 1] = ys * big
-        g[1, 2] = ys * u1 * big * (-c / (s * v**2))
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflowing A1 is caught by _check_representable
+            g[1, 2] = ys * u1 * big * (-c / (s * v**2))
         g[2, 2] = s
         return theta, g
 
@@ -811,7 +812,8 @@ class ExponentialLinear(RegressionModel):
         theta = np.array([ys * q1 * big, s * v, ym + ys * (q3 - q4 * c / s), ys * q4 / s])
         g = np.zeros((4, 4))
         g[0, 0] = ys * big
-        g[0, 1] = ys * q1 * big * (-c / (s * v**2))
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflowing p1 is caught by _check_representable
+            g[0, 1] = ys * q1 * big * (-c / (s * v**2))
         g[1, 1] = s
         g[2, 2] = ys
         g[2, 3] = -ys * c / s

@@ -177,10 +177,10 @@ def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> No
     except ParameterError as err:
         rec = {"status": f"failed: {err}"}
     corners = rec.pop("robust_corners", None)
-    if corners is not None:
-        trial.set_user_attr("robust_corners", corners)
     objs, cons = problem.assess(rec)
     try:
+        if corners is not None:
+            trial.set_user_attr("robust_corners", corners)
         _tell(study, problem, trial, rec, objs, cons, time.perf_counter() - t0, quiet)
     except optuna.exceptions.UpdateFinishedTrialError:  # failed as stale by another worker meanwhile
         if not quiet:
@@ -246,15 +246,20 @@ def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodS
     beats = uses_heartbeat(storage_url)
     me = worker_id()
     lock = _ask_lock(storage_url, study_name, lock_path)
-    done = 0
+    done, last_check = 0, -float("inf")
     try:
         while True:
             trial = None
             with lock:
-                if beats:
-                    fail_stale_by_heartbeat(study, grace_s=3 * heartbeat_s)
                 trials = study.get_trials(deepcopy=False)
                 running = sum(1 for t in trials if t.state == TrialState.RUNNING)
+                # stale trials: looked for once per heartbeat, and whenever running trials hold the budget
+                if beats and running and (time.monotonic() - last_check > heartbeat_s
+                                          or counted(trials) + running >= budget):
+                    last_check = time.monotonic()
+                    if fail_stale_by_heartbeat(study, grace_s=3 * heartbeat_s):
+                        trials = study.get_trials(deepcopy=False)
+                        running = sum(1 for t in trials if t.state == TrialState.RUNNING)
                 n_done = counted(trials)
                 if n_done >= budget or (should_stop is not None and should_stop(study)):
                     break
