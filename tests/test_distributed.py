@@ -134,6 +134,11 @@ def test_a_worker_with_a_different_problem_is_refused_and_the_study_untouched(tm
                        timeout=300, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     before = [(t.number, t.state, t.values) for t in _trials(pg_url, "c")]
+    stored = optuna.load_study(study_name="c", storage=open_storage(pg_url))
+    assert stored.user_attrs["heartbeat_s"] == 10  # every worker judges staleness by the study's own interval
+    p = subprocess.run(_worker_cmd(cfg_path, pg_url, "c", "--n-trials", 3, "--heartbeat", 2), capture_output=True,
+                       text=True, timeout=300, cwd=tmp_path)
+    assert p.returncode == 0 and "the study's heartbeat is 10 s" in p.stderr
     changed = tmp_path / "changed.toml"
     changed.write_text(cfg_path.read_text().replace("upper = 500000.0", "upper = 450000.0"))
     p = subprocess.run(_worker_cmd(changed, pg_url, "c", "--n-trials", 6), capture_output=True, text=True,

@@ -17,7 +17,6 @@ Other RDB back ends (SQLite) use the same heartbeat rules with the local file lo
 from __future__ import annotations
 
 import contextlib
-import datetime as _dt
 import hashlib
 import os
 import re
@@ -28,8 +27,11 @@ from optuna.trial import TrialState
 
 
 def redact_url(url: str) -> str:
-    """``url`` with its password replaced by ``***`` (for messages and reports)."""
-    return re.sub(r"(//[^/:@]*:)[^@/]*@", r"\1***@", str(url))
+    """``url`` with its password replaced by ``***`` (for messages, reports and provenance): the password of
+    the authority part (it may contain ``/``, ``:`` or ``?``) and any ``password=`` query parameter."""
+    text = str(url)
+    text = re.sub(r"(?i)([?&;]password=)[^&;\s]*", r"\1***", text)
+    return re.sub(r"(://[^/@:\s]*:)\S*@", r"\1***@", text)
 
 
 def is_postgres(url: str) -> bool:
@@ -48,30 +50,38 @@ def lock_key(study_name: str) -> int:
 
 
 class AdvisoryLock:
-    """A PostgreSQL session advisory lock on its own connection (context manager, reusable)."""
+    """A PostgreSQL session advisory lock (context manager, reusable). Each acquisition opens its own
+    connection and closing it releases the lock, so a dropped connection between trials costs nothing and a
+    killed holder's lock is released by the server with its session."""
 
     def __init__(self, url: str, study_name: str):
         import sqlalchemy
 
         self._engine = sqlalchemy.create_engine(url, poolclass=sqlalchemy.pool.NullPool,
                                                 connect_args={"connect_timeout": 10})
-        self._conn = self._engine.connect()
         self._key = lock_key(study_name)
         self._text = sqlalchemy.text
+        self._conn = None
 
     def __enter__(self):
+        self._conn = self._engine.connect()
         self._conn.execute(self._text("SELECT pg_advisory_lock(:k)"), {"k": self._key})
         self._conn.commit()
         return self
 
     def __exit__(self, *exc):
-        self._conn.execute(self._text("SELECT pg_advisory_unlock(:k)"), {"k": self._key})
-        self._conn.commit()
+        conn, self._conn = self._conn, None
+        try:
+            conn.execute(self._text("SELECT pg_advisory_unlock(:k)"), {"k": self._key})
+            conn.commit()
+        except Exception:  # noqa: BLE001 - a lost connection has released the lock already
+            pass
+        finally:
+            conn.close()
         return False
 
     def close(self) -> None:
-        """Close the connection (releases the lock if held)."""
-        self._conn.close()
+        """Dispose of the engine."""
         self._engine.dispose()
 
 
@@ -97,16 +107,15 @@ def heartbeat(storage, trial_id: int, interval_s: float):
         th.join()
 
 
-def fail_stale_by_heartbeat(study, grace_s: float) -> int:
-    """Fail (as stale) the running trials whose heartbeat is older than the grace period, and those that
-    never recorded one (their worker died between ask and the first beat) started longer ago than that.
-    Returns how many were failed. Call with the ask lock held."""
+def fail_stale_by_heartbeat(study) -> int:
+    """Fail (as stale) the running trials whose heartbeat is older than the storage's grace period, and the
+    running trials that carry no ``worker`` attribute: a worker asks, records the first heartbeat and sets
+    that attribute inside the ask lock, so a caller holding the lock that sees such a trial knows its worker
+    died in between. Returns how many were failed. Call with the ask lock held."""
     storage = study._storage
-    stale = set(storage._get_stale_trial_ids(study._study_id))
-    now = _dt.datetime.now()
+    stale = set(storage._get_stale_trial_ids(study._study_id))  # the database's clock, not this machine's
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        if "worker" not in t.user_attrs and t.datetime_start is not None and \
-                (now - t.datetime_start).total_seconds() > grace_s:
+        if "worker" not in t.user_attrs:
             stale.add(t._trial_id)
     n = 0
     for tid in sorted(stale):

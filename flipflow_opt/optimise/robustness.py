@@ -85,6 +85,8 @@ def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=
     if evaluate is None:
         from flipflow_opt.pipeline.evaluation import evaluate
     a0, s0 = float(record["panel_max_acceleration_g"]), float(record["panel_max_stress_pa"])
+    if not (a0 > 0.0 and s0 > 0.0):
+        return {"status": f"failed: robustness needs a positive nominal acceleration and stress (got {a0:g} g, {s0:g} Pa)"}
     accs, stresses, corners = [], [], []
     for fx, fz in spec.factors:
         rec = evaluate(drifted_design(design, fx, fz))

@@ -86,6 +86,20 @@ class _GridSampler(optuna.samplers.GridSampler):
     def after_trial(self, study, trial, state, values) -> None:
         return None
 
+    def _get_unvisited_grid_ids(self, study) -> list[int]:
+        """Optuna's rule, except that a trial failed as stale (its worker was killed) leaves its grid point
+        unvisited, so the slot that refills it evaluates that point rather than a duplicate."""
+        visited, running = set(), set()
+        for t in study._storage.get_all_trials(study._study_id, deepcopy=False):
+            if "grid_id" not in t.system_attrs or not self._same_search_space(t.system_attrs["search_space"]):
+                continue
+            if t.state == TrialState.RUNNING:
+                running.add(t.system_attrs["grid_id"])
+            elif t.state.is_finished() and not t.user_attrs.get("stale"):
+                visited.add(t.system_attrs["grid_id"])
+        every = set(range(self._n_min_trials))
+        return sorted(every - visited - running) or sorted(every - visited)
+
 
 def grid_space(problem: Problem, method: MethodSpec) -> dict:
     """The grid of a grid search: ``grid_points`` values per variable (log-spaced where asked)."""
@@ -168,8 +182,9 @@ def _file_lock(path: Path | None):
             fcntl.flock(fh, fcntl.LOCK_UN)
 
 
-def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> None:
-    """Evaluate one asked trial and tell the result (a failed evaluation is a failed trial with its reason)."""
+def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> bool:
+    """Evaluate one asked trial and tell the result (a failed evaluation is a failed trial with its reason).
+    Returns False when the result was dropped because another worker had failed the trial as stale."""
     t0 = time.perf_counter()
     try:
         design = problem.design(trial.params)
@@ -186,6 +201,8 @@ def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> No
         if not quiet:
             print(f"  trial {trial.number}: failed as stale by another worker; its result is dropped",
                   file=sys.stderr, flush=True)
+        return False
+    return True
 
 
 def _tell(study, problem: Problem, trial, rec: dict, objs, cons, duration_s: float, quiet: bool) -> None:
@@ -194,22 +211,34 @@ def _tell(study, problem: Problem, trial, rec: dict, objs, cons, duration_s: flo
     trial.set_user_attr("duration_s", duration_s)
     if objs is None:
         trial.set_user_attr("fail_reason", rec["status"].removeprefix("failed: "))
-        study.tell(trial, state=TrialState.FAIL)
+        told = study.tell(trial, state=TrialState.FAIL, skip_if_finished=True)
         text = rec["status"]
     else:
         trial.set_user_attr("constraints", cons)
         for i, c in enumerate(cons):  # read by the TPE and NSGA-II samplers (Optuna >= 5)
             trial.set_constraint(f"c{i:02d}", c)
-        study.tell(trial, objs)
+        told = study.tell(trial, objs, skip_if_finished=True)
         feas = all(c <= 0 for c in cons)
         text = ", ".join(f"{o.metric} = {v:.4g}" for o, v in zip(problem.objectives, objs)) + \
             ("" if feas else " (infeasible)")
+    if told.user_attrs.get("stale"):  # failed as stale by another worker just before the tell
+        raise optuna.exceptions.UpdateFinishedTrialError(f"trial {trial.number} was failed as stale")
     if not quiet:
         print(f"  trial {trial.number}: {text}", file=sys.stderr, flush=True)
 
 
-def _ask_lock(storage_url: str, study_name: str, lock_path: str | None):
-    """The lock around "count, ask": a PostgreSQL advisory lock, else the local file lock."""
+def lock_file(storage_url: str, study_name: str, default: str | Path | None) -> str | None:
+    """The local lock file of a study: beside the database of a ``sqlite:///`` URL (so that every process
+    on the machine shares it whatever its working directory), else ``default``; None for PostgreSQL."""
+    if is_postgres(storage_url):
+        return None
+    if storage_url.startswith("sqlite:///") and storage_url != "sqlite:///:memory:":
+        return f"{storage_url.removeprefix('sqlite:///').split('?', 1)[0]}.{study_name}.lock"
+    return str(default) if default is not None else None
+
+
+def ask_lock(storage_url: str, study_name: str, lock_path: str | None):
+    """The lock around "count, ask" (and study creation): a PostgreSQL advisory lock, else a local file lock."""
     if is_postgres(storage_url):
         return AdvisoryLock(storage_url, study_name)
     return _FileLock(Path(lock_path) if lock_path else None)
@@ -245,7 +274,7 @@ def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodS
     dists = distributions(problem)
     beats = uses_heartbeat(storage_url)
     me = worker_id()
-    lock = _ask_lock(storage_url, study_name, lock_path)
+    lock = ask_lock(storage_url, study_name, lock_path)
     done, last_check = 0, -float("inf")
     try:
         while True:
@@ -257,7 +286,7 @@ def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodS
                 if beats and running and (time.monotonic() - last_check > heartbeat_s
                                           or counted(trials) + running >= budget):
                     last_check = time.monotonic()
-                    if fail_stale_by_heartbeat(study, grace_s=3 * heartbeat_s):
+                    if fail_stale_by_heartbeat(study):
                         trials = study.get_trials(deepcopy=False)
                         running = sum(1 for t in trials if t.state == TrialState.RUNNING)
                 n_done = counted(trials)
@@ -274,8 +303,7 @@ def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodS
                 time.sleep(min(1.0, heartbeat_s / 2))
                 continue
             with (heartbeat(storage, trial._trial_id, heartbeat_s) if beats else contextlib.nullcontext()):
-                run_trial(study, problem, trial, quiet=quiet, budget=budget)
-            done += 1
+                done += run_trial(study, problem, trial, quiet=quiet, budget=budget)
     finally:
         lock.close()
     return done
@@ -309,7 +337,7 @@ def join_index(storage_url: str, study_name: str, lock_path: str | None = None) 
     """A number unique to this worker among those that joined the study (0, 1, 2, …), taken under the lock."""
     storage = open_storage(storage_url)
     study = optuna.load_study(study_name=study_name, storage=storage)
-    lock = _ask_lock(storage_url, study_name, lock_path)
+    lock = ask_lock(storage_url, study_name, lock_path)
     try:
         with lock:
             k = int(study.user_attrs.get("workers_joined", 0))
@@ -332,4 +360,4 @@ def run_worker(problem: Problem, method: MethodSpec, *, storage_url: str, study_
 
 
 __all__ = ["METHODS", "MethodSpec", "counted", "derived_seed", "fail_stale", "grid_space", "make_sampler",
-           "open_storage", "run_study", "run_trial", "run_worker", "uses_heartbeat"]
+           "ask_lock", "lock_file", "open_storage", "run_study", "run_trial", "run_worker", "uses_heartbeat"]

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from flipflow_opt import __version__
 from flipflow_opt._validation import ParameterError
+from flipflow_opt.optimise.distributed import redact_url
 from flipflow_opt.study.config import ConfigError, load_config, study_kinds
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -143,7 +144,7 @@ def main(argv=None) -> int:
     except (ConfigError, ParameterError) as err:
         if args.debug:
             traceback.print_exc()
-        print(f"flipflow: error: {err}", file=sys.stderr)
+        print(f"flipflow: error: {redact_url(err)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("flipflow: interrupted", file=sys.stderr)
@@ -151,7 +152,8 @@ def main(argv=None) -> int:
     except Exception as err:  # a failed computation: one line, traceback with --debug
         if args.debug:
             traceback.print_exc()
-        print(f"flipflow: failed: {type(err).__name__}: {err}", file=sys.stderr)
+        first = str(err).strip().splitlines()[0] if str(err).strip() else ""
+        print(f"flipflow: failed: {type(err).__name__}: {redact_url(first)}", file=sys.stderr)
         return EXIT_FAILED
 
 

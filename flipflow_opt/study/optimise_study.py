@@ -24,11 +24,13 @@ from pydantic import Field, model_validator
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.optimise import Constraint, MethodSpec, Objective, Problem, Variable
 from flipflow_opt.optimise.problem import DEFAULT_TIES, resolve
-from flipflow_opt.optimise.distributed import AdvisoryLock, is_postgres, redact_url
+from flipflow_opt.optimise.distributed import redact_url
 from flipflow_opt.optimise.runner import (
     DEFAULT_HEARTBEAT_S,
+    ask_lock,
     counted,
     fail_stale,
+    lock_file,
     open_storage,
     run_study,
     run_worker,
@@ -197,6 +199,9 @@ class OptimiseStudyConfig(StudyConfig):
         """Hash of the problem-defining part (not the budget, storage or output options)."""
         d = self.model_dump(mode="json")
         d["method"].pop("n_trials", None)
+        if d["method"]["name"] != "surrogate":  # the surrogate method's options: absent from the other methods'
+            for k in ("n_doe", "tolerance", "max_elasticity"):  # hashes, so studies made before they existed resume
+                d["method"].pop(k, None)
         part = {k: d[k] for k in ("machine", "design", "objectives", "constraints", "method")}
         part["seed"] = d["study"]["seed"]
         if d.get("robustness") is not None:  # absent: the hash of a study made before the option existed
@@ -240,7 +245,8 @@ def open_or_create(cfg: OptimiseStudyConfig, out_dir: Path, name: str, opts: Run
     optuna.logging.set_verbosity(optuna.logging.WARNING)  # progress is ours; Optuna's INFO lines are noise
     url = opts.storage or cfg.storage.url or default_storage(out_dir)
     storage = open_storage(url, heartbeat_s=opts.heartbeat_s)
-    lock = AdvisoryLock(url, name) if is_postgres(url) else contextlib.nullcontext()
+    lock = ask_lock(url, name, lock_file(url, name, None)) if url.startswith(("postgres", "sqlite:///")) \
+        else contextlib.nullcontext()
     try:
         with lock:
             storage = _open_or_create_locked(cfg, out_dir, name, opts, url, storage)
@@ -248,6 +254,18 @@ def open_or_create(cfg: OptimiseStudyConfig, out_dir: Path, name: str, opts: Run
         if hasattr(lock, "close"):
             lock.close()
     return url, optuna.load_study(study_name=name, storage=storage)
+
+
+def effective_heartbeat(study, opts: RunOptions, quiet: bool) -> int:
+    """The study's heartbeat interval: the one stored when it was created (every worker must judge
+    staleness alike), else the option's."""
+    stored = study.user_attrs.get("heartbeat_s")
+    if stored is None:
+        return opts.heartbeat_s
+    if int(stored) != opts.heartbeat_s and not quiet:
+        print(f"note: the study's heartbeat is {stored} s (set when it was created); --heartbeat {opts.heartbeat_s} "
+              "is ignored", file=sys.stderr, flush=True)
+    return int(stored)
 
 
 def _open_or_create_locked(cfg, out_dir: Path, name: str, opts: RunOptions, url: str, storage):
@@ -271,9 +289,20 @@ def _open_or_create_locked(cfg, out_dir: Path, name: str, opts: RunOptions, url:
     if name not in _study_names(storage):
         study = optuna.create_study(study_name=name, storage=storage, directions=cfg.build_problem().directions)
         study.set_user_attr("problem_hash", h)
-        study.set_user_attr("config", cfg.model_dump(mode="json"))
+        study.set_user_attr("config", redacted_config(cfg))
+        if uses_heartbeat(url):
+            study.set_user_attr("heartbeat_s", int(opts.heartbeat_s))
         study.set_user_attr("created_utc", _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
     return storage
+
+
+def redacted_config(cfg) -> dict:
+    """The config as JSON data with any password in ``storage.url`` hidden (stored with the study and in
+    provenance; the storage URL is not part of the problem)."""
+    d = cfg.model_dump(mode="json")
+    if d.get("storage", {}).get("url"):
+        d["storage"]["url"] = redact_url(d["storage"]["url"])
+    return d
 
 
 def study_budget(cfg: OptimiseStudyConfig, opts: RunOptions) -> int:
@@ -301,9 +330,10 @@ def run_optimise_study(cfg: OptimiseStudyConfig, out_dir: Path, *, config_path: 
     have = counted(study.get_trials(deepcopy=False))
     prog.step(f"study {name!r}: {have} of {budget} trials finished" + (f", {stale} stale trial(s) failed" if stale else "")
               + f"; method {cfg.method.name}, {opts.jobs} process(es)")
-    lock = str(out_dir / ".ask.lock")
+    lock = lock_file(url, name, out_dir / ".ask.lock")
     study = run_study(cfg.build_problem(), cfg.method_spec(), storage_url=url, study_name=name, budget=budget,
-                      seed=cfg.study.seed, jobs=opts.jobs, lock_path=lock, quiet=quiet, heartbeat_s=opts.heartbeat_s)
+                      seed=cfg.study.seed, jobs=opts.jobs, lock_path=lock, quiet=quiet,
+                      heartbeat_s=effective_heartbeat(study, opts, quiet))
     prog.step("writing tables, figures and report")
     feasible = write_outputs(cfg, study, out_dir, config_path=config_path, storage_url=url, quiet=quiet)
     prog.step(f"done: {counted(study.get_trials(deepcopy=False))} trials, "
@@ -317,18 +347,20 @@ def run_worker_study(cfg: OptimiseStudyConfig, name: str, storage: str, *, n_tri
                      quiet: bool = False, heartbeat_s: int = DEFAULT_HEARTBEAT_S, out_dir: Path | None = None) -> int:
     """``flipflow worker``: join (or create) the study ``name`` on a shared storage and evaluate trials until
     it holds exactly its budget. Returns the number of trials this worker evaluated."""
+    if storage.startswith("journal:"):
+        raise ConfigError(f"--storage: {storage!r} is a journal file, which has no heartbeats to tell a killed worker's "
+                          "trial from a running one; workers need a database (postgresql://…, or sqlite:///… on one "
+                          "machine); for local processes on a journal file use `flipflow run CONFIG --jobs N`")
     opts = RunOptions(storage=storage, n_trials=n_trials, heartbeat_s=heartbeat_s)
     out_dir = Path(out_dir) if out_dir is not None else Path("results") / name
     url, study = open_or_create(cfg, out_dir, name, opts)
     budget = study_budget(cfg, opts)
+    heartbeat_s = effective_heartbeat(study, opts, quiet)
     if not quiet:
         print(f"study {name!r} on {redact_url(url)}: {counted(study.get_trials(deepcopy=False))} of {budget} "
               f"trials finished; method {cfg.method.name}", file=sys.stderr, flush=True)
-    lock = str(out_dir / ".ask.lock") if not is_postgres(url) else None
-    if lock:
-        out_dir.mkdir(parents=True, exist_ok=True)
     n = run_worker(cfg.build_problem(), cfg.method_spec(), storage_url=url, study_name=name, budget=budget,
-                   seed=cfg.study.seed, lock_path=lock, quiet=quiet, heartbeat_s=heartbeat_s)
+                   seed=cfg.study.seed, lock_path=lock_file(url, name, None), quiet=quiet, heartbeat_s=heartbeat_s)
     if not quiet:
         final = counted(optuna.load_study(study_name=name, storage=open_storage(url)).get_trials(deepcopy=False))
         print(f"worker done: {n} trial(s) evaluated here; study holds {final} of {budget}. Outputs: "
@@ -346,7 +378,7 @@ def rebuild_report(name: str, out: str = "results", storage: str | None = None, 
         raise ConfigError(f"no stored study {name!r} in {out_dir} (give --out or --storage)")
     st = open_storage(url)
     if name not in _study_names(st):
-        raise ConfigError(f"storage {url} holds no study named {name!r}")
+        raise ConfigError(f"storage {redact_url(url)} holds no study named {name!r}")
     study = optuna.load_study(study_name=name, storage=st)
     cfg = parse_config(study.user_attrs["config"], f"stored config of {name!r}")
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -9,6 +9,14 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
+from flipflow_opt.optimise.distributed import redact_url
+
+def _redacted(d: dict) -> dict:
+    if isinstance(d.get("storage"), dict) and d["storage"].get("url"):
+        d["storage"]["url"] = redact_url(d["storage"]["url"])
+    return d
+
+
 PACKAGES = ("flipflow-opt", "casadi", "numpy", "scipy", "optuna", "pandas", "matplotlib", "pydantic")
 
 
@@ -43,14 +51,14 @@ def provenance(config, config_path: str | None, seeds: dict | None = None, extra
     rec = {
         "config_path": config_path,
         "config_hash": config.config_hash(),
-        "config": config.model_dump(mode="json"),
+        "config": _redacted(config.model_dump(mode="json")),
         "seeds": seeds or {"study": config.study.seed},
         "versions": package_versions(),
         "git": git_revision(),
         "python": sys.version.split()[0],
         "platform": platform.platform(),
         "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
-        "command": sys.argv,
+        "command": [redact_url(a) for a in sys.argv],  # a storage URL's password is never written
     }
     if extra:
         rec.update(extra)

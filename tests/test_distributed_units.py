@@ -1,0 +1,102 @@
+"""Pieces of the distributed runner that need no PostgreSQL server: password redaction, orphaned and stale
+trials on an RDB (SQLite) storage, the grid refilling a stale trial's point, refusing a journal file for
+workers, and the stable problem hash of stored studies."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import optuna
+import pytest
+from optuna.distributions import FloatDistribution
+from optuna.trial import TrialState
+
+from flipflow_opt.optimise.distributed import fail_stale_by_heartbeat, redact_url
+from flipflow_opt.optimise.runner import _GridSampler, counted, lock_file, open_storage
+from flipflow_opt.study.config import load_config
+
+ROOT = Path(__file__).resolve().parents[1]
+TWO = ROOT / "tests" / "data" / "two_variable.toml"
+
+
+@pytest.mark.parametrize("url, secret", [
+    ("postgresql://flipflow:s3cr/et@db.example:5432/flow", "s3cr/et"),
+    ("postgresql+psycopg://u:p@ss:w0rd@db/flow?sslmode=require", "p@ss:w0rd"),
+    ("postgresql://db/flow?user=u&password=hunter2&sslmode=require", "hunter2"),
+    ("flipflow: error: storage = 'postgresql://a:Secret-1@c/d' is invalid", "Secret-1"),
+])
+def test_redact_url_hides_every_form_of_password(url, secret):
+    out = redact_url(url)
+    assert secret not in out and "***" in out
+
+
+def test_redact_url_leaves_urls_without_password_alone():
+    for url in ("journal:results/x/study.journal", "sqlite:///results/x.db", "postgresql://u@db/flow"):
+        assert redact_url(url) == url
+
+
+def _sqlite_study(tmp_path, sampler=None):
+    storage = open_storage(f"sqlite:///{tmp_path / 'db.sqlite'}", heartbeat_s=60)
+    return optuna.create_study(study_name="s", storage=storage, sampler=sampler)
+
+
+def test_a_running_trial_without_a_worker_is_failed_as_stale_under_the_lock(tmp_path):
+    """A worker asks, beats and sets ``worker`` inside the ask lock: a RUNNING trial without it, seen by a
+    lock holder, belongs to a worker that died in between."""
+    study = _sqlite_study(tmp_path)
+    dists = {"x": FloatDistribution(0.0, 1.0)}
+    orphan = study.ask(dists)
+    alive = study.ask(dists)
+    study._storage.record_heartbeat(alive._trial_id)
+    alive.set_user_attr("worker", "host:1")
+    assert fail_stale_by_heartbeat(study) == 1
+    by_number = {t.number: t for t in study.get_trials(deepcopy=False)}
+    assert by_number[orphan.number].state == TrialState.FAIL and by_number[orphan.number].user_attrs["stale"]
+    assert by_number[alive.number].state == TrialState.RUNNING  # its heartbeat is fresh
+    assert counted(study.get_trials(deepcopy=False)) == 0
+
+
+def test_the_grid_refills_a_stale_trials_point_instead_of_duplicating_one(tmp_path):
+    grid = {"x": [0.0, 1.0], "y": [0.0, 1.0]}
+    study = _sqlite_study(tmp_path, _GridSampler(grid, seed=0))
+    dists = {k: FloatDistribution(0.0, 1.0) for k in grid}
+    first = study.ask(dists)
+    study._storage.set_trial_user_attr(first._trial_id, "stale", True)
+    study._storage.set_trial_state_values(first._trial_id, state=TrialState.FAIL)
+    for _ in range(4):
+        t = study.ask(dists)
+        study.tell(t, t.params["x"] + t.params["y"])
+    done = [t for t in study.get_trials(deepcopy=False) if t.state == TrialState.COMPLETE]
+    assert sorted((t.params["x"], t.params["y"]) for t in done) == [(0.0, 0.0), (0.0, 1.0), (1.0, 0.0), (1.0, 1.0)]
+
+
+def test_the_sqlite_lock_file_sits_beside_the_database(tmp_path):
+    assert lock_file(f"sqlite:///{tmp_path}/a.db", "s", "elsewhere") == f"{tmp_path}/a.db.s.lock"
+    assert lock_file("journal:x", "s", "results/s/.ask.lock") == "results/s/.ask.lock"
+    assert lock_file("postgresql://u@h/d", "s", "x") is None
+
+
+def test_a_worker_refuses_a_journal_file(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "flipflow_opt.study.cli", "worker", str(TWO), "--storage",
+                        f"journal:{tmp_path / 'j.journal'}", "--n-trials", "2"], capture_output=True, text=True,
+                       timeout=120, cwd=tmp_path)
+    assert p.returncode == 2 and "journal file" in p.stderr and "--jobs" in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and not (tmp_path / "j.journal").exists()
+
+
+def test_sqlite_workers_share_one_study_to_exactly_the_budget(tmp_path):
+    """Three workers on one SQLite file (one machine) started at once: exactly the budget, one study."""
+    url = f"sqlite:///{tmp_path / 'shared.db'}"
+    cmd = [sys.executable, "-m", "flipflow_opt.study.cli", "worker", str(TWO), "--storage", url, "--name", "s",
+           "--n-trials", "9", "--quiet"]
+    procs = [subprocess.Popen(cmd, cwd=tmp_path, stderr=subprocess.PIPE, text=True) for _ in range(3)]
+    errs = [p.communicate(timeout=300)[1] for p in procs]
+    assert all(p.returncode == 0 for p in procs), errs
+    trials = optuna.load_study(study_name="s", storage=open_storage(url)).get_trials(deepcopy=False)
+    assert counted(trials) == 9 and len(trials) == 9
+
+
+def test_the_problem_hash_of_a_stored_study_is_stable():
+    """Studies stored by earlier versions must resume: the hash of the two-variable problem as computed at
+    commit 9cd9479 (before the surrogate and robustness options existed)."""
+    assert load_config(TWO).problem_hash() == "bf103bae0d27e047f4a44f720b06b9f3615af27e45cb6b3114cbfa347c8045fd"
