@@ -132,8 +132,11 @@ def open_storage(url: str, *, heartbeat_s: int = DEFAULT_HEARTBEAT_S):
             path.parent.mkdir(parents=True, exist_ok=True)
             return JournalStorage(JournalFileBackend(str(path)))
         warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)  # heartbeat args
-        if not is_postgres(url):
-            return optuna.storages.RDBStorage(url, heartbeat_interval=int(heartbeat_s), grace_period=3 * int(heartbeat_s))
+        if not is_postgres(url):  # SQLite: processes opening a new file create its tables once, under a file lock
+            schema_lock = lock_file(url, "__schema__", None)
+            with _file_lock(Path(schema_lock) if schema_lock else None):
+                return optuna.storages.RDBStorage(url, heartbeat_interval=int(heartbeat_s),
+                                                  grace_period=3 * int(heartbeat_s))
         lock = AdvisoryLock(url, "__schema__")  # workers opening a new database create its tables once
         try:
             with lock:
