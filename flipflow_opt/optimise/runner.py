@@ -132,17 +132,13 @@ def open_storage(url: str, *, heartbeat_s: int = DEFAULT_HEARTBEAT_S):
             path.parent.mkdir(parents=True, exist_ok=True)
             return JournalStorage(JournalFileBackend(str(path)))
         warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)  # heartbeat args
-        if not is_postgres(url):  # SQLite: processes opening a new file create its tables once, under a file lock
-            schema_lock = lock_file(url, "__schema__", None)
-            with _file_lock(Path(schema_lock) if schema_lock else None):
-                return optuna.storages.RDBStorage(url, heartbeat_interval=int(heartbeat_s),
-                                                  grace_period=3 * int(heartbeat_s))
-        lock = AdvisoryLock(url, "__schema__")  # workers opening a new database create its tables once
+        # processes opening a new database create its tables once: under the study-independent schema lock
+        lock = ask_lock(url, "__schema__", lock_file(url, "__schema__", None))
+        engine = {"engine_kwargs": {"connect_args": {"connect_timeout": 10}, "pool_pre_ping": True}} if is_postgres(url) else {}
         try:
             with lock:
-                return optuna.storages.RDBStorage(
-                    url, heartbeat_interval=int(heartbeat_s), grace_period=3 * int(heartbeat_s),
-                    engine_kwargs={"connect_args": {"connect_timeout": 10}, "pool_pre_ping": True})
+                return optuna.storages.RDBStorage(url, heartbeat_interval=int(heartbeat_s),
+                                                  grace_period=3 * int(heartbeat_s), **engine)
         finally:
             lock.close()
     except Exception as err:  # noqa: BLE001 - any failure to open is a bad storage
@@ -172,17 +168,28 @@ def fail_stale(study) -> int:
     return n
 
 
-@contextlib.contextmanager
-def _file_lock(path: Path | None):
-    if path is None:
-        yield
-        return
-    with open(path, "a+") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX)
-        try:
-            yield
-        finally:
+class _FileLock:
+    """An exclusive ``flock`` on a local file (context manager, reusable); a no-op for ``path = None``."""
+
+    def __init__(self, path: Path | None):
+        self._path = path
+        self._fh = None
+
+    def __enter__(self):
+        if self._path is not None:
+            self._fh = open(self._path, "a+")
+            fcntl.flock(self._fh, fcntl.LOCK_EX)
+        return self
+
+    def __exit__(self, *exc):
+        if self._fh is not None:
+            fh, self._fh = self._fh, None
             fcntl.flock(fh, fcntl.LOCK_UN)
+            fh.close()
+        return False
+
+    def close(self) -> None:
+        pass
 
 
 def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> bool:
@@ -245,21 +252,6 @@ def ask_lock(storage_url: str, study_name: str, lock_path: str | None):
     if is_postgres(storage_url):
         return AdvisoryLock(storage_url, study_name)
     return _FileLock(Path(lock_path) if lock_path else None)
-
-
-class _FileLock:
-    def __init__(self, path: Path | None):
-        self._path = path
-
-    def __enter__(self):
-        self._cm = _file_lock(self._path)
-        return self._cm.__enter__()
-
-    def __exit__(self, *exc):
-        return self._cm.__exit__(*exc)
-
-    def close(self) -> None:
-        pass
 
 
 def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodSpec, budget: int, seed: int,

@@ -8,7 +8,6 @@ design variables and ties, objectives, constraints, method without its budget, s
 
 from __future__ import annotations
 
-import contextlib
 import datetime as _dt
 import hashlib
 import json
@@ -245,14 +244,12 @@ def open_or_create(cfg: OptimiseStudyConfig, out_dir: Path, name: str, opts: Run
     optuna.logging.set_verbosity(optuna.logging.WARNING)  # progress is ours; Optuna's INFO lines are noise
     url = opts.storage or cfg.storage.url or default_storage(out_dir)
     storage = open_storage(url, heartbeat_s=opts.heartbeat_s)
-    lock = ask_lock(url, name, lock_file(url, name, None)) if url.startswith(("postgres", "sqlite:///")) \
-        else contextlib.nullcontext()
+    lock = ask_lock(url, name, lock_file(url, name, None))  # no-op for a journal file (one local process)
     try:
         with lock:
             storage = _open_or_create_locked(cfg, out_dir, name, opts, url, storage)
     finally:
-        if hasattr(lock, "close"):
-            lock.close()
+        lock.close()
     return url, optuna.load_study(study_name=name, storage=storage)
 
 
