@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.pipeline.design import Design, get_path, replace_path
-from flipflow_opt.optimise.robustness import ROBUST_METRICS, Robustness
-from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
+from flipflow_opt.optimise.robustness import ROBUST_METRICS, Robustness, robustness_metrics
+from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS, evaluate
 
 #: Metrics an objective or constraint may name: the record's, plus the robustness metrics (with a
 #: :class:`Robustness` spec on the problem).
@@ -161,9 +161,6 @@ class Problem:
     def evaluate(self, design: Design) -> dict:
         """The full-model record of a design, with the robustness metrics when the problem has a spec
         (the drift corners' own results under the key ``robust_corners``)."""
-        from flipflow_opt.optimise.robustness import robustness_metrics
-        from flipflow_opt.pipeline.evaluation import evaluate
-
         rec = evaluate(design)
         if self.robustness is not None and rec["status"] == "ok":
             rec = {**rec, **robustness_metrics(design, rec, self.robustness, evaluate)}
