@@ -89,6 +89,8 @@ def test_changed_problem_is_refused_and_the_study_untouched(tmp_path):
     journal = tmp_path / "c" / "study.journal"
     before = journal.read_bytes()
     report = (tmp_path / "c" / "report.md").read_text()
+    for case in ("xi_x × 0.8", "xi_x × 1.2", "z_x × 0.8", "z_x × 1.2"):  # the ±20 % drift table of the best design
+        assert f"| {case} |" in report
     changed = tmp_path / "changed.toml"
     changed.write_text(TWO.read_text().replace("upper = 500000.0", "upper = 450000.0"))
     p = _cli("run", changed, "--name", "c", "--out", tmp_path, "--quiet", cwd=tmp_path)

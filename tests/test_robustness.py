@@ -9,7 +9,13 @@ import pytest
 
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.body.params import FractionalShearParams, ScreenBody
-from flipflow_opt.optimise.robustness import Robustness, drifted_design, robustness_metrics
+from flipflow_opt.optimise.robustness import (
+    Robustness,
+    drifted_design,
+    drifted_parameter,
+    robustness_metrics,
+    single_drift_designs,
+)
 from flipflow_opt.pipeline.design import Design
 from flipflow_opt.study.config import ConfigError, load_config, parse_config
 from flipflow_opt.study.optimise_study import run_optimise_study
@@ -135,3 +141,23 @@ def test_drift_regressions_recover_a_manufactured_separable_response():
     assert reg["fits"]["z_x"]["elasticity"] == pytest.approx(e_z, rel=1e-6)
     worst = min(f(0.1 * s) * g(10.0 * t) for s in (0.8, 1.2) for t in (0.8, 1.2)) / (f(0.1) * g(10.0))
     assert reg["predicted_drop"] == pytest.approx(1.0 - worst, rel=1e-6)
+
+
+def test_single_drift_designs_move_one_parameter_and_follow_ties_only():
+    cases = dict(single_drift_designs(_design(), 0.25))
+    assert list(cases) == ["xi_x × 0.75", "xi_x × 1.25", "z_x × 0.75", "z_x × 1.25"]
+    d = cases["xi_x × 1.25"]
+    assert (d.body.xi_x, d.body.xi_y, d.body.z_x, d.body.z_y) == pytest.approx((0.125, 0.125, 10.0, 10.0))
+    untied = dataclasses.replace(_design(), body=ScreenBody.from_paper(xi_x=0.1, z_x=10.0, xi_y=0.3, z_y=5.0))
+    for label, d in single_drift_designs(untied, 0.2):
+        assert (d.body.xi_y, d.body.z_y) == (0.3, 5.0), label  # untied y values stay where they are
+    assert drifted_design(untied, 1.2, 0.8) == drifted_parameter(drifted_parameter(untied, "xi_x", 1.2), "z_x", 0.8)
+
+
+def test_a_fractional_spring_drifts_only_z():
+    frac = dataclasses.replace(_design(), body=ScreenBody.from_paper(shear_x=FractionalShearParams(C=2000.0, beta=0.5)))
+    cases = single_drift_designs(frac, 0.2)
+    assert [lab for lab, _ in cases] == ["z_x × 0.8", "z_x × 1.2"]
+    assert cases[1][1].body.z_x == pytest.approx(1.2 * frac.body.z_x)
+    with pytest.raises(ParameterError, match="name"):
+        drifted_parameter(frac, "k2x", 1.2)

@@ -62,20 +62,43 @@ class Robustness:
         return [(lo, lo), (lo, hi), (hi, lo), (hi, hi)]
 
 
+_Y_PARTNER = {"xi_x": "xi_y", "z_x": "z_y"}
+
+
+def drifted_parameter(design: Design, name: str, factor: float) -> Design:
+    """``design`` with ``body.<name>`` (``xi_x`` or ``z_x``) scaled by ``factor``; its y partner (``xi_y``,
+    ``z_y``) follows where it equals the x value (the body ties them), and is left alone otherwise.
+
+    Raises ParameterError for ``xi_x`` of a fractional x shear spring (its damping is ``shear_x.C``)."""
+    if name not in _Y_PARTNER:
+        raise ParameterError("name", name, f"one of {tuple(_Y_PARTNER)}")
+    b = design.body
+    x = getattr(b, name)
+    if x is None:
+        raise ParameterError(f"body.{name}", None, "a Kelvin–Voigt x shear spring for the damping-drift robustness "
+                             "check (a fractional spring's damping is set by shear_x.C)")
+    kw = {name: x * factor}
+    y = _Y_PARTNER[name]
+    if getattr(b, y) == x:
+        kw[y] = kw[name]
+    return dataclasses.replace(design, body=dataclasses.replace(b, **kw))
+
+
 def drifted_design(design: Design, xi_factor: float, z_factor: float) -> Design:
-    """``design`` with ``xi_x`` and ``z_x`` scaled (and ``xi_y``, ``z_y`` where they equal their x value).
+    """``design`` with ``xi_x`` and ``z_x`` scaled (and ``xi_y``, ``z_y`` where they equal their x value),
+    i.e. :func:`drifted_parameter` of both.
 
     Raises ParameterError for a fractional x shear spring (its damping is ``shear_x.C``, not ``xi_x``)."""
-    b = design.body
-    if b.xi_x is None:
-        raise ParameterError("body.xi_x", None, "a Kelvin–Voigt x shear spring for the damping-drift robustness "
-                             "check (a fractional spring's damping is set by shear_x.C)")
-    kw = {"xi_x": b.xi_x * xi_factor, "z_x": b.z_x * z_factor}
-    if b.xi_y == b.xi_x:
-        kw["xi_y"] = kw["xi_x"]
-    if b.z_y == b.z_x:
-        kw["z_y"] = kw["z_x"]
-    return dataclasses.replace(design, body=dataclasses.replace(b, **kw))
+    return drifted_parameter(drifted_parameter(design, "xi_x", xi_factor), "z_x", z_factor)
+
+
+def single_drift_designs(design: Design, drift: float = 0.2) -> list[tuple[str, Design]]:
+    """The one-at-a-time drift cases of a design review: ``xi_x`` and ``z_x`` each × (1 ∓ drift) with the
+    other at its value (tied y values follow, as in :func:`drifted_parameter`). A fractional x spring has
+    no ``xi_x``, so only ``z_x`` drifts. Returns ``[(label, design)]``."""
+    names = ("xi_x", "z_x") if design.body.xi_x is not None else ("z_x",)
+    return [(f"{name} × {f:g}", drifted_parameter(design, name, f))
+            for name in names for f in (1.0 - drift, 1.0 + drift)]
 
 
 def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=None) -> dict:
@@ -144,5 +167,5 @@ def drift_regressions(design: Design, sweeps: dict[str, list], records: dict[str
     return {"metric": metric, "fits": fits, "predicted_drop": 1.0 - min(corners)}
 
 
-__all__ = ["ROBUST_METRICS", "Robustness", "drift_regressions", "drifted_design", "regression_sweep_designs",
-           "robustness_metrics"]
+__all__ = ["ROBUST_METRICS", "Robustness", "drift_regressions", "drifted_design", "drifted_parameter",
+           "regression_sweep_designs", "robustness_metrics", "single_drift_designs"]

@@ -18,7 +18,7 @@ from flipflow_opt.study import plots
 from flipflow_opt.study.output import write_json
 from flipflow_opt.study.plots import markdown_table
 from flipflow_opt.optimise.distributed import redact_url
-from flipflow_opt.optimise.robustness import drift_regressions, regression_sweep_designs
+from flipflow_opt.optimise.robustness import drift_regressions, regression_sweep_designs, single_drift_designs
 from flipflow_opt.study.provenance import provenance
 
 
@@ -85,17 +85,14 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
     # the paper's design and the drift sensitivity of the best design
     extra = [problem.base]  # the paper's design (the machine's base) on the study's model settings
     drift_labels, sweeps, n_sweep = [], {}, 0
+    drift = cfg.robustness.drift if cfg.robustness else 0.2
     if best is not None:
         bd = problem.design({v.name: float(best[f"param_{v.name}"]) for v in problem.variables})
-        for name in ("xi_x", "z_x") if bd.body.xi_x is not None else ("z_x",):  # a fractional spring has no xi_x
-            for f in (0.8, 1.2):
-                d = bd.replace_path(f"body.{name}", getattr(bd.body, name) * f)
-                y = name.replace("_x", "_y")
-                d = d.replace_path(f"body.{y}", getattr(d.body, name))  # the y group drifts with x
-                extra.append(d)
-                drift_labels.append(f"{name} × {f:g}")
+        for label, d in single_drift_designs(bd, drift):
+            extra.append(d)
+            drift_labels.append(label)
         if bd.body.xi_x is not None:  # the paper's regressions through the best design (their validity domain)
-            sweeps = regression_sweep_designs(bd, cfg.robustness.drift if cfg.robustness else 0.2)
+            sweeps = regression_sweep_designs(bd, drift)
             for pts in sweeps.values():
                 extra += [d for _, d in pts]
                 n_sweep += len(pts)
@@ -105,7 +102,7 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
     if sweeps:
         it = iter(recs[len(recs) - n_sweep:])
         regressions = drift_regressions(bd, sweeps, {k: [next(it) for _ in pts] for k, pts in sweeps.items()},
-                                        cfg.robustness.drift if cfg.robustness else 0.2)
+                                        drift)
     stage = Path(tempfile.mkdtemp(prefix=".outputs-", dir=out_dir))
     try:
         df.to_csv(stage / "trials.csv", index=False)
@@ -259,6 +256,7 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
                                 "margin": f"{100 * (v - c.lower) / abs(c.lower):+.2f} %"})
         margins += _robust_margins(cfg, best)
         base = float(best[o0.metric])
+        drift_frac = cfg.robustness.drift if cfg.robustness else 0.2
         drift_rows = [{"drift": lab, o0.metric: _fmt(r.get(o0.metric)),
                        "change": (f"{100 * (float(r[o0.metric]) / base - 1):+.1f} %" if r.get("status") == "ok" else r.get("status")),
                        "settled": r.get("panel_converged")} for lab, r in drift]
@@ -266,7 +264,9 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
                   "dampers r1, r2 and the loss factor).", "", markdown_table(rows), "",
                   "Constraint margins at the best design (positive: inside the limit):", "",
                   markdown_table(margins) if margins else "none", "",
-                  "Sensitivity of the best design to ±20 % drift of the rubber damping (ageing, temperature):", "",
+                  f"Sensitivity of the best design to ±{100 * drift_frac:g} % drift of the rubber damping (ageing, "
+                  "temperature), one parameter at a time; `xi_y`, `z_y` drift with their x values where the body "
+                  "ties them:", "",
                   markdown_table(drift_rows), "", f"Pareto set: {len(pareto)} feasible non-dominated trials "
                   "(`pareto.csv`, figure `pareto_front`).", ""]
     lines += _robustness_section(cfg, study, best)
