@@ -67,7 +67,7 @@ def make_sampler(problem: Problem, method: MethodSpec, seed: int):
     if method.name == "tpe":
         return optuna.samplers.TPESampler(seed=seed, n_startup_trials=method.n_startup_trials, multivariate=True)
     if method.name == "nsga2":
-        return optuna.samplers.NSGAIISampler(seed=seed, population_size=method.population_size)
+        return nsga2_sampler(method.population_size, seed)
     if method.name == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     if method.name == "surrogate":
@@ -77,6 +77,26 @@ def make_sampler(problem: Problem, method: MethodSpec, seed: int):
                                 tolerance=method.tolerance, max_elasticity=dict(method.max_elasticity))
     # every worker must order the grid alike (a grid point's id is its place in the shuffled grid)
     return _GridSampler(grid_space(problem, method), seed=0)
+
+
+#: NSGA-II's variation operators: BLX-α crossover (α = 0.5) and Deb's polynomial mutation (distribution index
+#: 20) applied to every variable. Optuna's default mutation redraws a variable uniformly over its whole range,
+#: which on a thin constraint-active optimum makes NSGA-II little better than random search; a local mutation
+#: refines around the parents (docs/benchmarks.md §5 has the comparison and the multi-objective check).
+NSGA2_BLX_ALPHA = 0.5
+NSGA2_MUTATION_ETA = 20.0
+
+
+def nsga2_sampler(population_size: int, seed: int) -> optuna.samplers.NSGAIISampler:
+    """Optuna's NSGA-II with the operators above (Deb et al. 2002 for the polynomial mutation)."""
+    from optuna.samplers.nsgaii import BLXAlphaCrossover, PolynomialMutation
+
+    with warnings.catch_warnings():  # PolynomialMutation is marked experimental in Optuna 5
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        mutation = PolynomialMutation(eta=NSGA2_MUTATION_ETA)
+        return optuna.samplers.NSGAIISampler(seed=seed, population_size=population_size,
+                                             crossover=BLXAlphaCrossover(alpha=NSGA2_BLX_ALPHA),
+                                             mutation=mutation, mutation_prob=1.0)
 
 
 class _GridSampler(optuna.samplers.GridSampler):

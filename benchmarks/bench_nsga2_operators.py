@@ -1,0 +1,102 @@
+"""NSGA-II's variation operators on standard two-objective test problems: the package's (BLX-α crossover,
+polynomial mutation on every variable: ``flipflow_opt.optimise.runner.nsga2_sampler``) against Optuna's
+defaults (uniform crossover, mutation = uniform redraw of one variable in two), by the hypervolume of the
+feasible front after a fixed budget, median over seeds. A check that the operators chosen for the
+constraint-active single-objective problem (``bench_optimise.py``) do not cost multi-objective quality.
+
+Problems (minimise both): ZDT1 and ZDT2 (Zitzler, Deb & Thiele 2000) with 4 variables in [0, 1]; SRN
+(Srinivas & Deb 1994: 2 variables in [-20, 20], 2 constraints); TNK (Tanaka 1995: 2 variables in (0, π],
+2 constraints).
+
+Run: python benchmarks/bench_nsga2_operators.py [--budget 200] [--seeds 20] [--population 20]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import warnings
+
+import numpy as np
+import optuna
+from _common import machine_info
+
+from flipflow_opt.optimise.runner import nsga2_sampler
+
+
+def zdt1(x):
+    g = 1.0 + 9.0 * np.mean(x[1:])
+    return [x[0], g * (1.0 - np.sqrt(x[0] / g))], []
+
+
+def zdt2(x):
+    g = 1.0 + 9.0 * np.mean(x[1:])
+    return [x[0], g * (1.0 - (x[0] / g) ** 2)], []
+
+
+def srn(x):
+    x1, x2 = x
+    return ([2.0 + (x1 - 2.0) ** 2 + (x2 - 1.0) ** 2, 9.0 * x1 - (x2 - 1.0) ** 2],
+            [(x1 ** 2 + x2 ** 2 - 225.0) / 225.0, (x1 - 3.0 * x2 + 10.0) / 10.0])
+
+
+def tnk(x):
+    x1, x2 = x
+    return ([x1, x2], [-(x1 ** 2 + x2 ** 2 - 1.0 - 0.1 * np.cos(16.0 * np.arctan2(x1, x2))),
+                       (x1 - 0.5) ** 2 + (x2 - 0.5) ** 2 - 0.5])
+
+
+#: name -> (function, number of variables, lower, upper, hypervolume reference point)
+PROBLEMS = {"ZDT1 (d=4)": (zdt1, 4, 0.0, 1.0, (1.1, 11.0)), "ZDT2 (d=4)": (zdt2, 4, 0.0, 1.0, (1.1, 11.0)),
+            "SRN": (srn, 2, -20.0, 20.0, (250.0, 50.0)), "TNK": (tnk, 2, 1e-9, np.pi, (1.2, 1.2))}
+
+
+def hypervolume_2d(points: np.ndarray, ref: tuple[float, float]) -> float:
+    """Area dominated by ``points`` (minimisation) and bounded by ``ref``; points not below ``ref`` are ignored."""
+    p = points[np.all(points < np.asarray(ref), axis=1)] if len(points) else points
+    if not len(p):
+        return 0.0
+    p = p[np.argsort(p[:, 0], kind="stable")]
+    area, best_f2 = 0.0, ref[1]
+    for f1, f2 in p:
+        if f2 < best_f2:
+            area += (ref[0] - f1) * (best_f2 - f2)
+            best_f2 = f2
+    return float(area)
+
+
+def run(problem: str, sampler, budget: int) -> float:
+    fn, d, lo, hi, ref = PROBLEMS[problem]
+    study = optuna.create_study(directions=["minimize"] * 2, sampler=sampler)
+    for _ in range(budget):
+        t = study.ask()
+        f, c = fn(np.array([t.suggest_float(f"x{i}", lo, hi) for i in range(d)]))
+        for i, v in enumerate(c):
+            t.set_constraint(f"c{i}", float(v))
+        study.tell(t, f)
+    feas = np.array([t.values for t in study.trials if all(v <= 0 for v in t.constraints.values())])
+    return hypervolume_2d(feas, ref)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--budget", type=int, default=200)
+    ap.add_argument("--seeds", type=int, default=20)
+    ap.add_argument("--population", type=int, default=20)
+    args = ap.parse_args(argv)
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+    print(machine_info())
+    print(f"budget {args.budget}, population {args.population}, seeds 0-{args.seeds - 1}: median hypervolume "
+          "of the feasible front (higher is better)")
+    print(f"{'problem':12s} {'Optuna default':>15s} {'package':>10s} {'package / default':>18s}")
+    for name in PROBLEMS:
+        ref = np.median([run(name, optuna.samplers.NSGAIISampler(seed=s, population_size=args.population), args.budget)
+                         for s in range(args.seeds)])
+        ours = np.median([run(name, nsga2_sampler(args.population, s), args.budget) for s in range(args.seeds)])
+        print(f"{name:12s} {ref:15.4g} {ours:10.4g} {ours / ref:18.3f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
