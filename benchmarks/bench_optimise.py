@@ -1,15 +1,19 @@
-"""Full-model evaluations that the surrogate method, TPE, NSGA-II and random search need to come within 1 % of
-the grid optimum on the two-variable test problem (k2x, operating frequency, panel stress <= 500 kPa;
-20 elements, 10 cycles), then study throughput with --jobs 1 and --jobs 2 (journal file) and with 1, 2 and
-4 ``flipflow worker`` processes on one PostgreSQL study (when a server URL is given).
+"""Full-model evaluations that the surrogate method, TPE, NSGA-II (and Optuna's NSGA-II with its default
+operators) and random search need to come within 1 % of the grid optimum on the two-variable test problem (k2x,
+operating frequency, panel stress <= 500 kPa; 20 elements, 10 cycles), over 20 seeds (medians, with a bootstrap
+interval of each ratio to random search: the counts are heavy-tailed, so a handful of seeds does not determine
+them), then study throughput with --jobs 1 and --jobs 2 (journal file) and with 1, 2 and 4 ``flipflow worker``
+processes on one PostgreSQL study (when a server URL is given).
 
-Run: python benchmarks/bench_optimise.py [--seeds 1 2 3 4 5] [--budget 200]
+Run: python benchmarks/bench_optimise.py [--seeds 1 2 ... 20] [--budget 400] [--methods tpe random ...]
          [--postgres postgresql://user:pw@127.0.0.1/db]   (a role that may create databases)
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import multiprocessing as mp
 import os
 import shutil
 import subprocess
@@ -20,15 +24,19 @@ import uuid
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 from _common import machine_info
 
 from flipflow_opt.pipeline import evaluate_many
-from flipflow_opt.study.config import load_config, parse_config
+from flipflow_opt.study.config import load_config
 from flipflow_opt.study.optimise_study import RunOptions, run_optimise_study
 
 TWO = Path(__file__).resolve().parents[1] / "tests" / "data" / "two_variable.toml"
-METHODS = ("surrogate", "tpe", "nsga2", "random")
+#: label -> (method, MethodSpec options); "nsga2-optuna" is Optuna's NSGA-II with its default operators (the
+#: package's NSGA-II before it took BLX-α and polynomial mutation), "nsga2-p10" a population of 5·d = 10
+VARIANTS = {"surrogate": ("surrogate", {}), "tpe": ("tpe", {}), "nsga2": ("nsga2", {}),
+            "nsga2-optuna": ("nsga2-optuna", {}), "nsga2-p10": ("nsga2", {"population_size": 10}),
+            "random": ("random", {})}
+DEFAULT_VARIANTS = ["surrogate", "tpe", "nsga2", "nsga2-optuna", "random"]
 
 
 def grid_optimum(n: int = 25) -> float:
@@ -40,16 +48,45 @@ def grid_optimum(n: int = 25) -> float:
     return float(np.max(np.where(st <= 500_000.0, acc, -np.inf)))
 
 
-def evaluations_to_target(method: str, seed: int, budget: int, target: float, root: Path) -> tuple[int | None, float, int]:
-    """(evaluations until the best feasible is within 1 % of ``target`` or None, best value, evaluations run)."""
-    d = load_config(TWO).model_dump(mode="json")
-    d["method"].update(name=method, n_trials=budget)
-    d["study"].update(seed=seed, name=f"{method}{seed}")
-    out = run_optimise_study(parse_config(d, "bench"), root / f"{method}{seed}", quiet=True)
-    df = pd.read_csv(out / "trials.csv").sort_values("trial")
-    vals = np.where(df["feasible"], df["panel_max_acceleration_g"], -np.inf)
-    hit = np.flatnonzero(np.maximum.accumulate(vals) >= 0.99 * target)
-    return (int(hit[0]) + 1 if hit.size else None), float(vals.max()), len(df)
+def evaluations_to_target(task: tuple) -> tuple:
+    """``(label, seed, budget, target)`` -> ``(label, seed, evaluations until the best feasible is within 1 % of
+    target or None, best value, evaluations run)``. The package's own sampler (``make_sampler``) and trial
+    runner (``run_trial``) on an in-memory study (jobs 1: the study's seed), stopped at the target."""
+    import optuna
+
+    from flipflow_opt.optimise.runner import distributions, make_sampler, run_trial
+
+    label, seed, budget, target = task
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    cfg = load_config(TWO)
+    problem = cfg.build_problem()
+    name, opts = VARIANTS[label]
+    if name == "nsga2-optuna":
+        sampler = optuna.samplers.NSGAIISampler(seed=seed, population_size=cfg.method_spec().population_size)
+    else:
+        sampler = make_sampler(problem, dataclasses.replace(cfg.method_spec(), name=name, **opts), seed)
+    study = optuna.create_study(directions=problem.directions, sampler=sampler)
+    should_stop = getattr(sampler, "should_stop", None)  # the surrogate method's own stop rule
+    dists, best, ran = distributions(problem), -np.inf, 0
+    while ran < budget and not (should_stop is not None and should_stop(study)):
+        trial = study.ask(dists)
+        run_trial(study, problem, trial, quiet=True, budget=budget)
+        ran += 1
+        t = study.trials[-1]
+        if t.state == optuna.trial.TrialState.COMPLETE and all(c <= 0 for c in t.user_attrs["constraints"]):
+            best = max(best, t.values[0])
+        if best >= 0.99 * target:
+            return label, seed, ran, best, ran
+    return label, seed, None, best, ran
+
+
+def median_ratio_interval(a: np.ndarray, b: np.ndarray, seed: int = 0, n: int = 4000) -> tuple[float, float]:
+    """5–95 % bootstrap interval (seeds resampled, ``n`` draws with a fixed seed) of median(a)/median(b)."""
+    rng = np.random.default_rng(seed)
+    ra = np.median(rng.choice(a, (n, a.size)), axis=1)
+    rb = np.median(rng.choice(b, (n, b.size)), axis=1)
+    q = np.quantile(ra / rb, [0.05, 0.95])
+    return float(q[0]), float(q[1])
 
 
 def _fresh_database(url: str) -> tuple[str, callable]:
@@ -107,9 +144,9 @@ def worker_throughput(url: str, workers: int, trials: int, cwd: Path, config: Pa
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3, 4, 5])
-    ap.add_argument("--budget", type=int, default=200)
-    ap.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    ap.add_argument("--seeds", type=int, nargs="+", default=list(range(1, 21)))
+    ap.add_argument("--budget", type=int, default=400)
+    ap.add_argument("--methods", nargs="+", default=DEFAULT_VARIANTS, choices=list(VARIANTS))
     ap.add_argument("--throughput-trials", type=int, default=40)
     ap.add_argument("--full-model-trials", type=int, default=16, help="trials of the full-model worker throughput")
     ap.add_argument("--postgres", default=os.environ.get("FLIPFLOW_TEST_POSTGRES_URL"),
@@ -119,23 +156,30 @@ def main(argv=None) -> int:
     target = grid_optimum()
     print(f"grid optimum (25 x 25, stress <= 500 kPa): {target:.3f} g; 1 % target {0.99 * target:.3f} g")
     root = Path(tempfile.mkdtemp(prefix="bench-opt-"))
-    med = {}
+    counts = {label: {} for label in args.methods}
     try:
-        for method in args.methods:
-            counts = []
-            for s in args.seeds:
-                n, best, ran = evaluations_to_target(method, s, args.budget, target, root)
-                counts.append(n)
-                print(f"{method:9s} seed {s}: {'not reached' if n is None else f'{n:4d} evaluations'} "
+        tasks = [(label, s, args.budget, target) for s in args.seeds for label in args.methods]
+        with mp.get_context("spawn").Pool(2) as pool:  # fresh interpreters: no state shared with this one
+            for label, s, n, best, ran in pool.imap_unordered(evaluations_to_target, tasks):
+                counts[label][s] = n
+                print(f"{label:9s} seed {s:3d}: {'not reached' if n is None else f'{n:4d} evaluations'} "
                       f"(best {best:.3f} g in {ran} evaluations)", flush=True)
-            reached = [c if c is not None else args.budget + 1 for c in counts]
-            med[method] = float(np.median(reached))
-            print(f"{method:9s} median evaluations to the target: {med[method]:.0f}"
-                  f"{' (not reached counts as budget + 1)' if None in counts else ''}", flush=True)
-        if "random" in med:
-            for method in [m for m in med if m != "random"]:
-                ratio = med[method] / med["random"]
-                print(f"{method} / random: {ratio:.2f} (goal <= 0.33: {'met' if ratio <= 1 / 3 else 'NOT met'})")
+        arr = {label: np.array([c[s] if c[s] is not None else args.budget + 1 for s in args.seeds], float)
+               for label, c in counts.items()}
+        print(f"\nevaluations to the target over {len(args.seeds)} seeds (not reached = budget + 1 = {args.budget + 1}):")
+        for label, a in arr.items():
+            miss = sum(c is None for c in counts[label].values())
+            print(f"{label:9s} median {np.median(a):6.1f}  quartiles {np.quantile(a, 0.25):.0f}-{np.quantile(a, 0.75):.0f}"
+                  f"  not reached {miss}/{a.size}", flush=True)
+        if "random" in arr:
+            if 2 * sum(c is None for c in counts["random"].values()) >= len(args.seeds):
+                print("random search reached the target in at most half the seeds: its median is not determined, "
+                      "raise --budget")
+            for label in [m for m in arr if m != "random"]:
+                ratio = np.median(arr[label]) / np.median(arr["random"])
+                lo, hi = median_ratio_interval(arr[label], arr["random"])
+                print(f"{label} / random: {ratio:.2f} (5-95 % bootstrap {lo:.2f}-{hi:.2f}; goal <= 0.33: "
+                      f"{'met' if ratio <= 1 / 3 else 'NOT met'})")
         cfg = load_config(TWO)
         rates = {}
         for jobs in (1, 2):
