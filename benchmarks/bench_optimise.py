@@ -39,13 +39,29 @@ VARIANTS = {"surrogate": ("surrogate", {}), "tpe": ("tpe", {}), "nsga2": ("nsga2
 DEFAULT_VARIANTS = ["surrogate", "tpe", "nsga2", "nsga2-optuna", "random"]
 
 
-def grid_optimum(n: int = 25) -> float:
+def grid(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Panel acceleration [g] and stress [Pa] of the problem on an ``n`` × ``n`` grid of its box."""
     pb = load_config(TWO).build_problem()
     K, F = np.linspace(50_000, 62_000, n), np.linspace(13.0, 13.5, n)
     recs = evaluate_many([pb.design({"k2x": k, "operating_hz": f}) for k in K for f in F], processes=2, quiet=True)
-    acc = np.array([r["panel_max_acceleration_g"] for r in recs])
-    st = np.array([r["panel_max_stress_pa"] for r in recs])
+    return (np.array([r["panel_max_acceleration_g"] for r in recs]),
+            np.array([r["panel_max_stress_pa"] for r in recs]))
+
+
+def grid_optimum(n: int = 25) -> float:
+    acc, st = grid(n)
     return float(np.max(np.where(st <= 500_000.0, acc, -np.inf)))
+
+
+def random_search_law(n: int, target: float) -> str:
+    """Random search's count to the target is geometric in the fraction ``p`` of the box that is feasible and
+    within 1 % of ``target``; ``p`` estimated as the fraction of an ``n`` × ``n`` grid."""
+    acc, st = grid(n)
+    p = float(np.mean((st <= 500_000.0) & (acc >= 0.99 * target)))
+    if p == 0.0:
+        return f"no point of the {n} x {n} grid is within 1 % of the target"
+    return (f"{n} x {n} grid: {100 * p:.2f} % of the box feasible and within 1 % of the target; random search's "
+            f"count is geometric: median {np.log(0.5) / np.log1p(-p):.0f}, mean {1 / p:.0f}")
 
 
 def evaluations_to_target(task: tuple) -> tuple:
@@ -146,8 +162,10 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=list(range(1, 21)))
     ap.add_argument("--budget", type=int, default=400)
-    ap.add_argument("--methods", nargs="+", default=DEFAULT_VARIANTS, choices=list(VARIANTS))
-    ap.add_argument("--throughput-trials", type=int, default=40)
+    ap.add_argument("--methods", nargs="*", default=DEFAULT_VARIANTS, choices=list(VARIANTS))
+    ap.add_argument("--hit-grid", type=int, default=0, metavar="N",
+                    help="also estimate random search's law from an N x N grid (81: about 5 min)")
+    ap.add_argument("--throughput-trials", type=int, default=40, help="0: no throughput runs")
     ap.add_argument("--full-model-trials", type=int, default=16, help="trials of the full-model worker throughput")
     ap.add_argument("--postgres", default=os.environ.get("FLIPFLOW_TEST_POSTGRES_URL"),
                     help="PostgreSQL URL of a role that may create databases (default $FLIPFLOW_TEST_POSTGRES_URL)")
@@ -155,41 +173,45 @@ def main(argv=None) -> int:
     print(machine_info())
     target = grid_optimum()
     print(f"grid optimum (25 x 25, stress <= 500 kPa): {target:.3f} g; 1 % target {0.99 * target:.3f} g")
+    if args.hit_grid:
+        print(random_search_law(args.hit_grid, target), flush=True)
     root = Path(tempfile.mkdtemp(prefix="bench-opt-"))
     counts = {label: {} for label in args.methods}
     try:
         tasks = [(label, s, args.budget, target) for s in args.seeds for label in args.methods]
-        with mp.get_context("spawn").Pool(2) as pool:  # fresh interpreters: no state shared with this one
-            for label, s, n, best, ran in pool.imap_unordered(evaluations_to_target, tasks):
-                counts[label][s] = n
-                print(f"{label:9s} seed {s:3d}: {'not reached' if n is None else f'{n:4d} evaluations'} "
-                      f"(best {best:.3f} g in {ran} evaluations)", flush=True)
-        arr = {label: np.array([c[s] if c[s] is not None else args.budget + 1 for s in args.seeds], float)
-               for label, c in counts.items()}
-        print(f"\nevaluations to the target over {len(args.seeds)} seeds (not reached = budget + 1 = {args.budget + 1}):")
-        for label, a in arr.items():
-            miss = sum(c is None for c in counts[label].values())
-            print(f"{label:9s} median {np.median(a):6.1f}  quartiles {np.quantile(a, 0.25):.0f}-{np.quantile(a, 0.75):.0f}"
-                  f"  not reached {miss}/{a.size}", flush=True)
-        if "random" in arr:
-            if 2 * sum(c is None for c in counts["random"].values()) >= len(args.seeds):
-                print("random search reached the target in at most half the seeds: its median is not determined, "
-                      "raise --budget")
-            for label in [m for m in arr if m != "random"]:
-                ratio = np.median(arr[label]) / np.median(arr["random"])
-                lo, hi = median_ratio_interval(arr[label], arr["random"])
-                print(f"{label} / random: {ratio:.2f} (5-95 % bootstrap {lo:.2f}-{hi:.2f}; goal <= 0.33: "
-                      f"{'met' if ratio <= 1 / 3 else 'NOT met'})")
+        if tasks:
+            with mp.get_context("spawn").Pool(2) as pool:  # fresh interpreters: no state shared with this one
+                for label, s, n, best, ran in pool.imap_unordered(evaluations_to_target, tasks):
+                    counts[label][s] = n
+                    print(f"{label:9s} seed {s:3d}: {'not reached' if n is None else f'{n:4d} evaluations'} "
+                          f"(best {best:.3f} g in {ran} evaluations)", flush=True)
+            arr = {label: np.array([c[s] if c[s] is not None else args.budget + 1 for s in args.seeds], float)
+                   for label, c in counts.items()}
+            print(f"\nevaluations to the target over {len(args.seeds)} seeds (not reached = budget + 1 = {args.budget + 1}):")
+            for label, a in arr.items():
+                miss = sum(c is None for c in counts[label].values())
+                print(f"{label:9s} median {np.median(a):6.1f}  quartiles {np.quantile(a, 0.25):.0f}-{np.quantile(a, 0.75):.0f}"
+                      f"  not reached {miss}/{a.size}", flush=True)
+            if "random" in arr:
+                if 2 * sum(c is None for c in counts["random"].values()) >= len(args.seeds):
+                    print("random search reached the target in at most half the seeds: its median is not determined, "
+                          "raise --budget")
+                for label in [m for m in arr if m != "random"]:
+                    ratio = np.median(arr[label]) / np.median(arr["random"])
+                    lo, hi = median_ratio_interval(arr[label], arr["random"])
+                    print(f"{label} / random: {ratio:.2f} (5-95 % bootstrap {lo:.2f}-{hi:.2f}; goal <= 0.33: "
+                          f"{'met' if ratio <= 1 / 3 else 'NOT met'})")
         cfg = load_config(TWO)
         rates = {}
-        for jobs in (1, 2):
+        for jobs in (1, 2) if args.throughput_trials else ():
             out = root / f"jobs{jobs}"
             t0 = time.perf_counter()
             run_optimise_study(cfg, out, quiet=True, options=RunOptions(n_trials=args.throughput_trials, jobs=jobs))
             rates[jobs] = args.throughput_trials / (time.perf_counter() - t0)
             print(f"journal --jobs {jobs}: {rates[jobs]:.2f} trials/s", flush=True)
-        print(f"throughput ratio jobs 2 / jobs 1: {rates[2] / rates[1]:.2f}x")
-        if args.postgres:
+        if rates:
+            print(f"throughput ratio jobs 2 / jobs 1: {rates[2] / rates[1]:.2f}x")
+        if args.postgres and args.throughput_trials:
             for label, config, n in (("cheap model", TWO, args.throughput_trials),
                                      ("full model", full_model_config(root), args.full_model_trials)):
                 pg = {}
