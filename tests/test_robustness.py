@@ -143,21 +143,71 @@ def test_drift_regressions_recover_a_manufactured_separable_response():
     assert reg["predicted_drop"] == pytest.approx(1.0 - worst, rel=1e-6)
 
 
-def test_single_drift_designs_move_one_parameter_and_follow_ties_only():
-    cases = dict(single_drift_designs(_design(), 0.25))
+def _body(**kw) -> Design:
+    return dataclasses.replace(Design.from_paper(), body=ScreenBody.from_paper(**kw))
+
+
+def test_single_drift_designs_move_one_parameter_and_its_followers():
+    cases = dict(single_drift_designs(_design(), 0.25))  # the paper's body: xi_y = xi_x, z_y = z_x
     assert list(cases) == ["xi_x × 0.75", "xi_x × 1.25", "z_x × 0.75", "z_x × 1.25"]
-    d = cases["xi_x × 1.25"]
-    assert (d.body.xi_x, d.body.xi_y, d.body.z_x, d.body.z_y) == pytest.approx((0.125, 0.125, 10.0, 10.0))
-    untied = dataclasses.replace(_design(), body=ScreenBody.from_paper(xi_x=0.1, z_x=10.0, xi_y=0.3, z_y=5.0))
-    for label, d in single_drift_designs(untied, 0.2):
-        assert (d.body.xi_y, d.body.z_y) == (0.3, 5.0), label  # untied y values stay where they are
-    assert drifted_design(untied, 1.2, 0.8) == drifted_parameter(drifted_parameter(untied, "xi_x", 1.2), "z_x", 0.8)
+    b = cases["xi_x × 1.25"].body
+    assert (b.xi_x, b.xi_y, b.z_x, b.z_y) == pytest.approx((0.125, 0.125, 10.0, 10.0))
+    b = cases["z_x × 0.75"].body
+    assert (b.xi_x, b.xi_y, b.z_x, b.z_y) == pytest.approx((0.1, 0.1, 7.5, 7.5))
+    # one pair tied (z), one not (xi): each pair follows its own rule
+    mixed = _body(xi_x=0.1, z_x=10.0, xi_y=0.3, z_y=10.0)
+    expected = {"xi_x × 0.8": (0.08, 0.3, 10.0, 10.0), "xi_x × 1.2": (0.12, 0.3, 10.0, 10.0),
+                "z_x × 0.8": (0.1, 0.3, 8.0, 8.0), "z_x × 1.2": (0.1, 0.3, 12.0, 12.0)}
+    for label, d in single_drift_designs(mixed, 0.2):
+        b = d.body
+        assert (b.xi_x, b.xi_y, b.z_x, b.z_y) == pytest.approx(expected[label]), label
+    # an explicit follower set overrides equal values (e.g. xi_y a variable that happens to equal xi_x)
+    b = drifted_design(_design(), 1.2, 0.8, follow=frozenset({"z_y"})).body
+    assert (b.xi_x, b.xi_y, b.z_x, b.z_y) == pytest.approx((0.12, 0.1, 8.0, 8.0))
+    # a follower tied with a factor keeps its ratio: it is scaled, not copied
+    b = drifted_parameter(_body(xi_x=0.1, z_x=10.0, xi_y=0.05), "xi_x", 1.2, follow=frozenset({"xi_y"})).body
+    assert (b.xi_x, b.xi_y) == pytest.approx((0.12, 0.06))
 
 
 def test_a_fractional_spring_drifts_only_z():
-    frac = dataclasses.replace(_design(), body=ScreenBody.from_paper(shear_x=FractionalShearParams(C=2000.0, beta=0.5)))
+    frac = _body(shear_x=FractionalShearParams(C=2000.0, beta=0.5))
     cases = single_drift_designs(frac, 0.2)
     assert [lab for lab, _ in cases] == ["z_x × 0.8", "z_x × 1.2"]
-    assert cases[1][1].body.z_x == pytest.approx(1.2 * frac.body.z_x)
+    b0, b = frac.body, cases[1][1].body
+    assert b.z_x == pytest.approx(1.2 * b0.z_x) and b.z_y == pytest.approx(1.2 * b0.z_y)  # z_y = z_x in from_paper
+    assert b.xi_y == b0.xi_y and b.shear_x == b0.shear_x
     with pytest.raises(ParameterError, match="name"):
         drifted_parameter(frac, "k2x", 1.2)
+
+
+def _problem(variables: dict, ties: bool = True, **body):
+    data = load_config(TWO_VARIABLE).model_dump(mode="json")
+    data["design"]["variables"] = {k: {"low": lo, "high": hi} for k, (lo, hi) in variables.items()}
+    data["design"]["ties"] = ties
+    data["machine"]["body"].update(body)
+    return parse_config(data, "p").build_problem()
+
+
+def test_drift_followers_come_from_the_problem_ties_not_from_coincident_values():
+    k2x = {"k2x": (50_000.0, 62_000.0)}
+    assert _problem(k2x).drift_followers() == {"xi_y", "z_y"}  # the paper's machine ties them
+    assert _problem(k2x, xi_y=0.3).drift_followers() == {"z_y"}  # its base no longer has xi_y = xi_x
+    assert _problem({"xi_x": (0.05, 0.2)}).drift_followers() == {"xi_y", "z_y"}  # tied to the variable
+    assert _problem({"xi_x": (0.05, 0.2)}, ties=False).drift_followers() == {"z_y"}  # untied: xi_y stays
+    both = _problem({"xi_x": (0.05, 0.2), "xi_y": (0.05, 0.2)})
+    assert both.drift_followers() == {"z_y"}  # xi_y is a variable of its own
+    d = both.design({"xi_x": 0.1, "xi_y": 0.1})  # equal by coincidence (a grid does this)
+    assert drifted_parameter(d, "xi_x", 1.2, both.drift_followers()).body.xi_y == 0.1
+
+
+def test_the_report_drift_table_uses_the_configured_drift(tmp_path):
+    data = load_config(TWO_VARIABLE).model_dump(mode="json")
+    data["method"].update(name="grid", grid_points=2, n_trials=4)
+    data["constraints"][0]["upper"] = 1e9  # every grid point feasible: the report has a best design
+    data["robustness"] = {"drift": 0.1}
+    out = run_optimise_study(parse_config(data, "d10"), tmp_path / "d10", quiet=True)
+    report = (out / "report.md").read_text()
+    assert "±10 % drift of the rubber damping" in report
+    for case in ("xi_x × 0.9", "xi_x × 1.1", "z_x × 0.9", "z_x × 1.1"):
+        assert f"| {case} |" in report
+    assert "× 0.8" not in report and "× 1.2" not in report

@@ -147,6 +147,23 @@ class Problem:
         paths = {v.path for v in self.variables}
         return {y: (x, f) for y, (x, f) in self.ties.items() if x in paths and y not in paths}
 
+    def drift_followers(self) -> frozenset:
+        """The y damping fields (``xi_y``, ``z_y``) that drift with their x value in the robustness check and
+        the report's drift table: those tied to an x variable, and, where neither is a variable, those equal
+        to x in the base machine (its own tie). A y field that is itself a variable, or untied, stays."""
+        paths = {v.path for v in self.variables}
+        ties = self.active_ties()
+        out = set()
+        for x, y in (("body.xi_x", "body.xi_y"), ("body.z_x", "body.z_y")):
+            if y in paths:
+                continue
+            if x in paths:
+                if y in ties and ties[y][0] == x:
+                    out.add(y.removeprefix("body."))
+            elif get_path(self.base, y) is not None and get_path(self.base, y) == get_path(self.base, x):
+                out.add(y.removeprefix("body."))
+        return frozenset(out)
+
     def design(self, params: dict) -> Design:
         """The design of a parameter set ``{variable name: value}`` with the ties applied."""
         d = self.base
@@ -163,7 +180,7 @@ class Problem:
         (the drift corners' own results under the key ``robust_corners``)."""
         rec = evaluate(design)
         if self.robustness is not None and rec["status"] == "ok":
-            rec = {**rec, **robustness_metrics(design, rec, self.robustness, evaluate)}
+            rec = {**rec, **robustness_metrics(design, rec, self.robustness, evaluate, self.drift_followers())}
         return rec
 
     def constraint_labels(self) -> list[str]:

@@ -2,9 +2,10 @@
 stress rise, when the shear-spring damping drifts.
 
 The drift scales the damping ratio ``xi_x`` and the damping ratio between the spring sets ``z_x`` by
-``(1 ± drift)`` independently (default ±20 %); the y values follow their x values when the body ties
-them (``xi_y = xi_x``, ``z_y = z_x``, as the paper's machine does), since one rubber compound ages as a
-whole. The response is evaluated with the full model at the four corners of that box: the
+``(1 ± drift)`` independently (default ±20 %); the y values ``xi_y``, ``z_y`` are scaled alike where the
+problem ties them to x (a tie to an x variable, or equal values in the base machine, as in the paper's),
+since one rubber compound ages as a whole (:meth:`Problem.drift_followers
+<flipflow_opt.optimise.problem.Problem.drift_followers>`). The response is evaluated with the full model at the four corners of that box: the
 acceleration falls monotonically with ξ and z in the paper's regressions (eqs 30–31), so the worst case
 of a monotone response over the box lies on a corner.
 
@@ -65,9 +66,22 @@ class Robustness:
 _Y_PARTNER = {"xi_x": "xi_y", "z_x": "z_y"}
 
 
-def drifted_parameter(design: Design, name: str, factor: float) -> Design:
-    """``design`` with ``body.<name>`` (``xi_x`` or ``z_x``) scaled by ``factor``; its y partner (``xi_y``,
-    ``z_y``) follows where it equals the x value (the body ties them), and is left alone otherwise.
+def _follows(b, name: str, follow) -> bool:
+    y = _Y_PARTNER[name]
+    if getattr(b, y) is None:  # a fractional y spring has no xi_y
+        return False
+    if follow is None:  # the machine's own tie: equal values
+        return getattr(b, y) == getattr(b, name)
+    return y in follow
+
+
+def drifted_parameter(design: Design, name: str, factor: float, follow=None) -> Design:
+    """``design`` with ``body.<name>`` (``xi_x`` or ``z_x``) scaled by ``factor``, and its y partner
+    (``xi_y``, ``z_y``) scaled alike when it follows x.
+
+    ``follow`` is the set of y fields that drift with their x value (:meth:`Problem.drift_followers
+    <flipflow_opt.optimise.problem.Problem.drift_followers>` gives it from the problem's ties); None
+    takes the machine's own tie, ``y == x`` (the paper's body has ``xi_y = xi_x``, ``z_y = z_x``).
 
     Raises ParameterError for ``xi_x`` of a fractional x shear spring (its damping is ``shear_x.C``)."""
     if name not in _Y_PARTNER:
@@ -78,33 +92,34 @@ def drifted_parameter(design: Design, name: str, factor: float) -> Design:
         raise ParameterError(f"body.{name}", None, "a Kelvin–Voigt x shear spring for the damping-drift robustness "
                              "check (a fractional spring's damping is set by shear_x.C)")
     kw = {name: x * factor}
-    y = _Y_PARTNER[name]
-    if getattr(b, y) == x:
-        kw[y] = kw[name]
+    if _follows(b, name, follow):
+        y = _Y_PARTNER[name]
+        kw[y] = getattr(b, y) * factor
     return dataclasses.replace(design, body=dataclasses.replace(b, **kw))
 
 
-def drifted_design(design: Design, xi_factor: float, z_factor: float) -> Design:
-    """``design`` with ``xi_x`` and ``z_x`` scaled (and ``xi_y``, ``z_y`` where they equal their x value),
-    i.e. :func:`drifted_parameter` of both.
+def drifted_design(design: Design, xi_factor: float, z_factor: float, follow=None) -> Design:
+    """``design`` with ``xi_x`` and ``z_x`` scaled (and ``xi_y``, ``z_y`` where they follow, see
+    :func:`drifted_parameter`).
 
     Raises ParameterError for a fractional x shear spring (its damping is ``shear_x.C``, not ``xi_x``)."""
-    return drifted_parameter(drifted_parameter(design, "xi_x", xi_factor), "z_x", z_factor)
+    return drifted_parameter(drifted_parameter(design, "xi_x", xi_factor, follow), "z_x", z_factor, follow)
 
 
-def single_drift_designs(design: Design, drift: float = 0.2) -> list[tuple[str, Design]]:
+def single_drift_designs(design: Design, drift: float = 0.2, follow=None) -> list[tuple[str, Design]]:
     """The one-at-a-time drift cases of a design review: ``xi_x`` and ``z_x`` each × (1 ∓ drift) with the
-    other at its value (tied y values follow, as in :func:`drifted_parameter`). A fractional x spring has
-    no ``xi_x``, so only ``z_x`` drifts. Returns ``[(label, design)]``."""
+    other at its value (y values follow as in :func:`drifted_parameter`). A fractional x spring has no
+    ``xi_x``, so only ``z_x`` drifts. Returns ``[(label, design)]``."""
     names = ("xi_x", "z_x") if design.body.xi_x is not None else ("z_x",)
-    return [(f"{name} × {f:g}", drifted_parameter(design, name, f))
+    return [(f"{name} × {f:g}", drifted_parameter(design, name, f, follow))
             for name in names for f in (1.0 - drift, 1.0 + drift)]
 
 
-def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=None) -> dict:
+def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=None, follow=None) -> dict:
     """The robustness metrics of a design whose nominal ``record`` is known, from full-model evaluations at
-    the corners of the drift box (``evaluate(design) -> record``, default the pipeline's). A failed corner
-    evaluation makes the result ``{"status": "failed: robustness corner …"}``."""
+    the corners of the drift box (``evaluate(design) -> record``, default the pipeline's; ``follow`` as in
+    :func:`drifted_parameter`). A failed corner evaluation makes the result
+    ``{"status": "failed: robustness corner …"}``."""
     if evaluate is None:
         from flipflow_opt.pipeline.evaluation import evaluate
     a0, s0 = float(record["panel_max_acceleration_g"]), float(record["panel_max_stress_pa"])
@@ -112,7 +127,7 @@ def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=
         return {"status": f"failed: robustness needs a positive nominal acceleration and stress (got {a0:g} g, {s0:g} Pa)"}
     accs, stresses, corners = [], [], []
     for fx, fz in spec.factors:
-        rec = evaluate(drifted_design(design, fx, fz))
+        rec = evaluate(drifted_design(design, fx, fz, follow))
         if rec["status"] != "ok":
             return {"status": f"failed: robustness corner xi x{fx:g}, z x{fz:g}: {rec['status']}"}
         accs.append(float(rec["panel_max_acceleration_g"]))
@@ -128,16 +143,17 @@ def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=
     }
 
 
-def regression_sweep_designs(design: Design, drift: float = 0.2, n_points: int = 7) -> dict[str, list]:
+def regression_sweep_designs(design: Design, drift: float = 0.2, n_points: int = 7, follow=None) -> dict[str, list]:
     """One-variable sweeps through ``design`` for the paper's damping regressions (eqs 30–31): ``xi_x`` (with
     ``z_x`` fixed) and ``z_x`` (with ``xi_x`` fixed) over ``value·[1 − drift, 1 + drift]``, every other
-    field at its value in ``design`` — the regressions' validity domain. Returns ``{name: [(x, design)]}``."""
+    field at its value in ``design`` — the regressions' validity domain (y values follow as in
+    :func:`drifted_parameter`). Returns ``{name: [(x, design)]}``."""
     out = {}
     for name, (fx, fz) in (("xi_x", (1.0, 0.0)), ("z_x", (0.0, 1.0))):
         factors = [1.0 - drift + 2.0 * drift * i / (n_points - 1) for i in range(n_points)]
         pts = []
         for f in factors:
-            d = drifted_design(design, f if fx else 1.0, f if fz else 1.0)
+            d = drifted_design(design, f if fx else 1.0, f if fz else 1.0, follow)
             pts.append((getattr(d.body, name), d))
         out[name] = pts
     return out

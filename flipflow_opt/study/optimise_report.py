@@ -12,7 +12,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from optuna.trial import TrialState
 
-from flipflow_opt.optimise.runner import WORKER_SEED_OFFSET, derived_seed
+from flipflow_opt.optimise.runner import WORKER_SEED_OFFSET, derived_seed, sampler_settings
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.study import plots
 from flipflow_opt.study.output import write_json
@@ -88,11 +88,12 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
     drift = cfg.robustness.drift if cfg.robustness else 0.2
     if best is not None:
         bd = problem.design({v.name: float(best[f"param_{v.name}"]) for v in problem.variables})
-        for label, d in single_drift_designs(bd, drift):
+        follow = problem.drift_followers()
+        for label, d in single_drift_designs(bd, drift, follow):
             extra.append(d)
             drift_labels.append(label)
         if bd.body.xi_x is not None:  # the paper's regressions through the best design (their validity domain)
-            sweeps = regression_sweep_designs(bd, drift)
+            sweeps = regression_sweep_designs(bd, drift, follow=follow)
             for pts in sweeps.values():
                 extra += [d for _, d in pts]
                 n_sweep += len(pts)
@@ -118,7 +119,8 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
                  "trial_workers": sorted({str(t.user_attrs.get("worker", "")) for t in study.trials} - {""})}
         write_json(stage / "provenance.json", provenance(cfg, config_path, seeds=seeds,
                                                          extra={"problem_hash": cfg.problem_hash(),
-                                                                "storage": redact_url(storage_url)}))
+                                                                "storage": redact_url(storage_url),
+                                                                "sampler": sampler_settings(cfg.method_spec())}))
         for p in stage.iterdir():
             os.replace(p, out_dir / p.name)
     finally:
