@@ -1,6 +1,6 @@
 """NSGA-II's variation operators on standard two-objective test problems: the package's (BLX-α crossover,
 polynomial mutation on every variable: ``flipflow_opt.optimise.runner.nsga2_sampler``) against Optuna's
-defaults (uniform crossover, mutation = uniform redraw of one variable in two), by the hypervolume of the
+defaults (uniform crossover; mutation = uniform redraw of each variable with probability 1/d), by the hypervolume of the
 feasible front after a fixed budget, median over seeds. A check that the operators chosen for the
 constraint-active single-objective problem (``bench_optimise.py``) do not cost multi-objective quality.
 

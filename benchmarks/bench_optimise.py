@@ -192,10 +192,11 @@ def main(argv=None) -> int:
                 miss = sum(c is None for c in counts[label].values())
                 print(f"{label:9s} median {np.median(a):6.1f}  quartiles {np.quantile(a, 0.25):.0f}-{np.quantile(a, 0.75):.0f}"
                       f"  not reached {miss}/{a.size}", flush=True)
-            if "random" in arr:
-                if 2 * sum(c is None for c in counts["random"].values()) >= len(args.seeds):
-                    print("random search reached the target in at most half the seeds: its median is not determined, "
+            for label in arr:
+                if 2 * sum(c is None for c in counts[label].values()) >= len(args.seeds):
+                    print(f"{label} reached the target in at most half the seeds: its median is not determined, "
                           "raise --budget")
+            if "random" in arr:
                 for label in [m for m in arr if m != "random"]:
                     ratio = np.median(arr[label]) / np.median(arr["random"])
                     lo, hi = median_ratio_interval(arr[label], arr["random"])
@@ -219,6 +220,8 @@ def main(argv=None) -> int:
                     pg[w] = worker_throughput(args.postgres, w, n + 1, root, config)
                     print(f"PostgreSQL {w} worker(s), {label}: {pg[w]:.2f} trials/s ({pg[w] / pg[1]:.2f}x one worker)",
                           flush=True)
+        elif not args.throughput_trials:
+            print("throughput: skipped (--throughput-trials 0)")
         else:
             print("PostgreSQL workers: skipped (give --postgres URL or set FLIPFLOW_TEST_POSTGRES_URL)")
     finally:

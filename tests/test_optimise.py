@@ -46,6 +46,10 @@ def test_method_reaches_the_grid_optimum_with_active_constraint(tmp_path, grid_o
     bj = json.loads((out / "best.json").read_text())
     assert bj["body"]["k2y"] == pytest.approx(2 * bj["body"]["k2x"])  # the tie
     assert set(bj["dampers_n_s_m"]) == {"r1x", "r2x", "r1y", "r2y"}
+    sampler = json.loads((out / "provenance.json").read_text())["sampler"]  # the operators are recorded
+    assert sampler["sampler"] == {"tpe": "optuna.TPESampler", "nsga2": "optuna.NSGAIISampler"}[method]
+    if method == "nsga2":
+        assert sampler["mutation"].startswith("Polynomial") and sampler["population_size"] == 20
 
 
 def _trials_without_timing(path):

@@ -99,6 +99,23 @@ def nsga2_sampler(population_size: int, seed: int) -> optuna.samplers.NSGAIISamp
                                              mutation=mutation, mutation_prob=1.0)
 
 
+def sampler_settings(method: MethodSpec) -> dict:
+    """The sampler a method runs with, for provenance (the operators are code, not config: a study resumed
+    by another version may have run with others, and each trial records its code version)."""
+    if method.name == "tpe":
+        return {"sampler": "optuna.TPESampler", "n_startup_trials": method.n_startup_trials, "multivariate": True}
+    if method.name == "nsga2":
+        return {"sampler": "optuna.NSGAIISampler", "population_size": method.population_size,
+                "crossover": f"BLXAlpha(alpha={NSGA2_BLX_ALPHA:g})", "mutation": f"Polynomial(eta={NSGA2_MUTATION_ETA:g})",
+                "mutation_prob": 1.0}
+    if method.name == "random":
+        return {"sampler": "optuna.RandomSampler"}
+    if method.name == "surrogate":
+        return {"sampler": "flipflow_opt.SurrogateSampler", "n_doe": method.n_doe, "tolerance": method.tolerance,
+                "max_elasticity": dict(method.max_elasticity)}
+    return {"sampler": "optuna.GridSampler", "grid_points": method.grid_points}
+
+
 class _GridSampler(optuna.samplers.GridSampler):
     """Optuna's grid sampler without its ``study.stop()`` when the grid is exhausted (that call is for
     ``Study.optimize`` only; the workers' budget, capped at the grid size, ends the study here)."""
