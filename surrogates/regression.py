@@ -134,8 +134,6 @@ _MAX_NFEV = 1000
 # ---------------------------------------------------------------------------------------- validation
 
 
-
-
 def _check_xy(x: object, y: object, p: int, model: str) -> tuple[np.ndarray, np.ndarray]:
     x = _as_1d("x", x)
     y = _as_1d("y", y)

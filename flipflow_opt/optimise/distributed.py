@@ -34,6 +34,14 @@ def redact_url(url: str) -> str:
     return re.sub(r"(://[^/@:\s]*:)\S*@", r"\1***@", text)
 
 
+def redact_config(data: dict) -> dict:
+    """Config data (``model_dump(mode="json")``) with the password of ``storage.url`` hidden, in place; returns it."""
+    storage = data.get("storage")
+    if isinstance(storage, dict) and storage.get("url"):
+        storage["url"] = redact_url(storage["url"])
+    return data
+
+
 def is_postgres(url: str) -> bool:
     """Whether a storage URL names a PostgreSQL database."""
     return str(url).startswith(("postgresql:", "postgresql+", "postgres:"))
@@ -107,6 +115,13 @@ def heartbeat(storage, trial_id: int, interval_s: float):
         th.join()
 
 
+def fail_as_stale(storage, trial_id: int) -> bool:
+    """Fail a running trial as stale: user attribute ``stale = True`` (so it is not counted towards the budget)
+    and state FAIL. Returns whether this call changed its state."""
+    storage.set_trial_user_attr(trial_id, "stale", True)
+    return bool(storage.set_trial_state_values(trial_id, state=TrialState.FAIL))
+
+
 def fail_stale_by_heartbeat(study) -> int:
     """Fail (as stale) the running trials whose heartbeat is older than the storage's grace period, and the
     running trials that carry no ``worker`` attribute: a worker asks, records the first heartbeat and sets
@@ -120,13 +135,11 @@ def fail_stale_by_heartbeat(study) -> int:
     n = 0
     for tid in sorted(stale):
         try:
-            storage.set_trial_user_attr(tid, "stale", True)
-            if storage.set_trial_state_values(tid, state=TrialState.FAIL):
-                n += 1
+            n += fail_as_stale(storage, tid)
         except Exception:  # noqa: BLE001 - another worker finished or failed it first
             pass
     return n
 
 
-__all__ = ["AdvisoryLock", "fail_stale_by_heartbeat", "heartbeat", "is_postgres", "lock_key", "redact_url",
-           "worker_id"]
+__all__ = ["AdvisoryLock", "fail_as_stale", "fail_stale_by_heartbeat", "heartbeat", "is_postgres", "lock_key",
+           "redact_config", "redact_url", "worker_id"]

@@ -25,6 +25,7 @@ from optuna.trial import TrialState
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.optimise.distributed import (
     AdvisoryLock,
+    fail_as_stale,
     fail_stale_by_heartbeat,
     heartbeat,
     is_postgres,
@@ -55,6 +56,9 @@ class MethodSpec:
             raise ParameterError("method", self.name, f"one of {METHODS}")
 
 
+TPE_MULTIVARIATE = True  # TPE models the variables jointly (code, not config: recorded by sampler_settings)
+
+
 def derived_seed(seed: int, worker: int) -> int:
     """Seed of worker ``worker`` (0 is the study's own seed)."""
     if worker == 0:
@@ -65,7 +69,8 @@ def derived_seed(seed: int, worker: int) -> int:
 def make_sampler(problem: Problem, method: MethodSpec, seed: int):
     """The Optuna sampler of a method."""
     if method.name == "tpe":
-        return optuna.samplers.TPESampler(seed=seed, n_startup_trials=method.n_startup_trials, multivariate=True)
+        return optuna.samplers.TPESampler(seed=seed, n_startup_trials=method.n_startup_trials,
+                                          multivariate=TPE_MULTIVARIATE)
     if method.name == "nsga2":
         return nsga2_sampler(method.population_size, seed)
     if method.name == "random":
@@ -103,7 +108,8 @@ def sampler_settings(method: MethodSpec) -> dict:
     """The sampler a method runs with, for provenance (the operators are code, not config: a study resumed
     by another version may have run with others, and each trial records its code version)."""
     if method.name == "tpe":
-        return {"sampler": "optuna.TPESampler", "n_startup_trials": method.n_startup_trials, "multivariate": True}
+        return {"sampler": "optuna.TPESampler", "n_startup_trials": method.n_startup_trials,
+                "multivariate": TPE_MULTIVARIATE}
     if method.name == "nsga2":
         return {"sampler": "optuna.NSGAIISampler", "population_size": method.population_size,
                 "crossover": f"BLXAlpha(alpha={NSGA2_BLX_ALPHA:g})", "mutation": f"Polynomial(eta={NSGA2_MUTATION_ETA:g})",
@@ -199,8 +205,7 @@ def fail_stale(study) -> int:
     """Fail every trial left RUNNING (by a killed process) as stale; returns how many."""
     n = 0
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        study._storage.set_trial_user_attr(t._trial_id, "stale", True)
-        study._storage.set_trial_state_values(t._trial_id, state=TrialState.FAIL)
+        fail_as_stale(study._storage, t._trial_id)
         n += 1
     return n
 

@@ -22,8 +22,9 @@ from pydantic import Field, model_validator
 
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.optimise import Constraint, MethodSpec, Objective, Problem, Variable
-from flipflow_opt.optimise.problem import DEFAULT_TIES, resolve
-from flipflow_opt.optimise.distributed import redact_url
+from flipflow_opt.optimise.distributed import redact_config, redact_url
+from flipflow_opt.optimise.problem import DEFAULT_TIES, PROBLEM_METRICS, resolve
+from flipflow_opt.optimise.robustness import Robustness, drifted_design
 from flipflow_opt.optimise.runner import (
     DEFAULT_HEARTBEAT_S,
     ask_lock,
@@ -35,8 +36,6 @@ from flipflow_opt.optimise.runner import (
     run_worker,
     uses_heartbeat,
 )
-from flipflow_opt.optimise.problem import PROBLEM_METRICS
-from flipflow_opt.optimise.robustness import Robustness, drifted_design
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
 from flipflow_opt.study.config import (
     ConfigError,
@@ -296,10 +295,7 @@ def _open_or_create_locked(cfg, out_dir: Path, name: str, opts: RunOptions, url:
 def redacted_config(cfg) -> dict:
     """The config as JSON data with any password in ``storage.url`` hidden (stored with the study and in
     provenance; the storage URL is not part of the problem)."""
-    d = cfg.model_dump(mode="json")
-    if d.get("storage", {}).get("url"):
-        d["storage"]["url"] = redact_url(d["storage"]["url"])
-    return d
+    return redact_config(cfg.model_dump(mode="json"))
 
 
 def study_budget(cfg: OptimiseStudyConfig, opts: RunOptions) -> int:

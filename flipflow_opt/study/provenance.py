@@ -9,13 +9,7 @@ import sys
 from importlib import metadata
 from pathlib import Path
 
-from flipflow_opt.optimise.distributed import redact_url
-
-def _redacted(d: dict) -> dict:
-    if isinstance(d.get("storage"), dict) and d["storage"].get("url"):
-        d["storage"]["url"] = redact_url(d["storage"]["url"])
-    return d
-
+from flipflow_opt.optimise.distributed import redact_config, redact_url
 
 PACKAGES = ("flipflow-opt", "casadi", "numpy", "scipy", "optuna", "pandas", "matplotlib", "pydantic")
 
@@ -51,7 +45,7 @@ def provenance(config, config_path: str | None, seeds: dict | None = None, extra
     rec = {
         "config_path": config_path,
         "config_hash": config.config_hash(),
-        "config": _redacted(config.model_dump(mode="json")),
+        "config": redact_config(config.model_dump(mode="json")),
         "seeds": seeds or {"study": config.study.seed},
         "versions": package_versions(),
         "git": git_revision(),
