@@ -12,13 +12,18 @@ import pandas as pd
 from matplotlib.figure import Figure
 from optuna.trial import TrialState
 
+from flipflow_opt.optimise.distributed import redact_url
+from flipflow_opt.optimise.robustness import (
+    Robustness,
+    drift_regressions,
+    regression_sweep_designs,
+    single_drift_designs,
+)
 from flipflow_opt.optimise.runner import WORKER_SEED_OFFSET, derived_seed, sampler_settings
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.study import plots
 from flipflow_opt.study.output import write_json
 from flipflow_opt.study.plots import markdown_table
-from flipflow_opt.optimise.distributed import redact_url
-from flipflow_opt.optimise.robustness import drift_regressions, regression_sweep_designs, single_drift_designs
 from flipflow_opt.study.provenance import provenance
 
 
@@ -85,7 +90,7 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
     # the paper's design and the drift sensitivity of the best design
     extra = [problem.base]  # the paper's design (the machine's base) on the study's model settings
     drift_labels, sweeps, n_sweep = [], {}, 0
-    drift = cfg.robustness.drift if cfg.robustness else 0.2
+    drift = _drift(cfg)
     if best is not None:
         bd = problem.design({v.name: float(best[f"param_{v.name}"]) for v in problem.variables})
         follow = problem.drift_followers()
@@ -258,7 +263,6 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
                                 "margin": f"{100 * (v - c.lower) / abs(c.lower):+.2f} %"})
         margins += _robust_margins(cfg, best)
         base = float(best[o0.metric])
-        drift_frac = cfg.robustness.drift if cfg.robustness else 0.2
         drift_rows = [{"drift": lab, o0.metric: _fmt(r.get(o0.metric)),
                        "change": (f"{100 * (float(r[o0.metric]) / base - 1):+.1f} %" if r.get("status") == "ok" else r.get("status")),
                        "settled": r.get("panel_converged")} for lab, r in drift]
@@ -266,9 +270,9 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
                   "dampers r1, r2 and the loss factor).", "", markdown_table(rows), "",
                   "Constraint margins at the best design (positive: inside the limit):", "",
                   markdown_table(margins) if margins else "none", "",
-                  f"Sensitivity of the best design to ±{100 * drift_frac:g} % drift of the rubber damping (ageing, "
-                  "temperature), one parameter at a time; `xi_y`, `z_y` drift with their x values where the body "
-                  "ties them:", "",
+                  f"Sensitivity of the best design to ±{100 * _drift(cfg):g} % drift of the rubber damping (ageing, "
+                  "temperature), one parameter at a time; `xi_y`, `z_y` drift with their x values where the "
+                  "problem ties them:", "",
                   markdown_table(drift_rows), "", f"Pareto set: {len(pareto)} feasible non-dominated trials "
                   "(`pareto.csv`, figure `pareto_front`).", ""]
     lines += _robustness_section(cfg, study, best)
@@ -279,6 +283,11 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
               "## Figures", "", "- `pareto_front.png` / `.svg`", "- `convergence.png` / `.svg`",
               "- `importance.png` / `.svg`", ""]
     (stage / "report.md").write_text("\n".join(lines), encoding="utf-8")
+
+
+def _drift(cfg) -> float:
+    """The damping drift of the report's sensitivity table: ``[robustness].drift``, else Robustness's default."""
+    return cfg.robustness.drift if cfg.robustness else Robustness().drift
 
 
 def _robust_margins(cfg, best) -> list[dict]:
