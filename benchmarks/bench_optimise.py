@@ -39,10 +39,20 @@ VARIANTS = {"surrogate": ("surrogate", {}), "tpe": ("tpe", {}), "nsga2": ("nsga2
 DEFAULT_VARIANTS = ["surrogate", "tpe", "nsga2", "nsga2-optuna", "random"]
 
 
+def _box() -> tuple[tuple[float, float], tuple[float, float], float]:
+    """The problem's k2x and operating-frequency ranges and its stress limit, from its config."""
+    cfg = load_config(TWO)
+    k, f = cfg.design.variables["k2x"], cfg.design.variables["operating_hz"]
+    return (k.low, k.high), (f.low, f.high), cfg.constraints[0].upper
+
+
+K_RANGE, F_RANGE, LIMIT = _box()
+
+
 def grid(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Panel acceleration [g] and stress [Pa] of the problem on an ``n`` × ``n`` grid of its box."""
     pb = load_config(TWO).build_problem()
-    K, F = np.linspace(50_000, 62_000, n), np.linspace(13.0, 13.5, n)
+    K, F = np.linspace(*K_RANGE, n), np.linspace(*F_RANGE, n)
     recs = evaluate_many([pb.design({"k2x": k, "operating_hz": f}) for k in K for f in F], processes=2, quiet=True)
     return (np.array([r["panel_max_acceleration_g"] for r in recs]),
             np.array([r["panel_max_stress_pa"] for r in recs]))
@@ -50,14 +60,14 @@ def grid(n: int) -> tuple[np.ndarray, np.ndarray]:
 
 def grid_optimum(n: int = 25) -> float:
     acc, st = grid(n)
-    return float(np.max(np.where(st <= 500_000.0, acc, -np.inf)))
+    return float(np.max(np.where(st <= LIMIT, acc, -np.inf)))
 
 
 def random_search_law(n: int, target: float) -> str:
     """Random search's count to the target is geometric in the fraction ``p`` of the box that is feasible and
     within 1 % of ``target``; ``p`` estimated as the fraction of an ``n`` × ``n`` grid."""
     acc, st = grid(n)
-    p = float(np.mean((st <= 500_000.0) & (acc >= 0.99 * target)))
+    p = float(np.mean((st <= LIMIT) & (acc >= 0.99 * target)))
     if p == 0.0:
         return f"no point of the {n} x {n} grid is within 1 % of the target"
     return (f"{n} x {n} grid: {100 * p:.2f} % of the box feasible and within 1 % of the target; random search's "

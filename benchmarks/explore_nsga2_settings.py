@@ -17,13 +17,10 @@ from pathlib import Path
 
 import numpy as np
 import optuna
-from bench_optimise import grid, grid_optimum
+from bench_optimise import F_RANGE, K_RANGE, LIMIT, grid, grid_optimum
 from scipy.interpolate import RegularGridInterpolator
 
 from flipflow_opt.optimise.runner import nsga2_sampler
-
-K_RANGE, F_RANGE, LIMIT = (50_000.0, 62_000.0), (13.0, 13.5), 500_000.0
-
 
 def _nsga2(population, crossover=None, mutation=None, mutation_prob=None, crossover_prob=0.9):
     return lambda seed: optuna.samplers.NSGAIISampler(

@@ -80,11 +80,11 @@ def test_kill_minus_9_then_rerun_gives_exactly_the_budget(tmp_path):
     p = _cli("run", TWO, "--name", "k", "--n-trials", 30, "--out", tmp_path, "--quiet", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     df = pd.read_csv(tmp_path / "k" / "trials.csv")
-    counted = (df["state"] == "COMPLETE").sum() + ((df["state"] == "FAIL") & ~df["reason"].astype(str).replace("nan", "").str.startswith("stale")
-                                                   & (df["reason"].astype(str).replace("nan", "") != "")).sum()
+    reason = df["reason"].astype(str).replace("nan", "")
+    stale = reason.str.startswith("stale")
+    counted = (df["state"] == "COMPLETE").sum() + ((df["state"] == "FAIL") & ~stale & (reason != "")).sum()
     assert counted == 30
     assert df["trial"].is_unique
-    stale = df["reason"].astype(str).replace("nan", "").str.startswith("stale")
     assert (df.loc[stale, "state"] == "FAIL").all()
 
 
