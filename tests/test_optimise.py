@@ -50,6 +50,7 @@ def test_method_reaches_the_grid_optimum_with_active_constraint(tmp_path, grid_o
     assert sampler["sampler"] == {"tpe": "optuna.TPESampler", "nsga2": "optuna.NSGAIISampler"}[method]
     if method == "nsga2":
         assert sampler["mutation"].startswith("Polynomial") and sampler["population_size"] == 20
+        assert sampler["prescreen"] == cfg.method.prescreen > 1  # the default pre-screens the offspring
 
 
 def _trials_without_timing(path):
@@ -63,6 +64,42 @@ def test_same_seed_same_trials_in_fresh_processes(tmp_path):
         assert p.returncode == 0, p.stderr
     a, b = _trials_without_timing(tmp_path / "a" / "trials.csv"), _trials_without_timing(tmp_path / "b" / "trials.csv")
     pd.testing.assert_frame_equal(a, b)
+
+
+def _config(**method):
+    data = load_config(TWO).model_dump(mode="json")
+    data["method"].update(method)
+    return parse_config(data, "two")
+
+
+def test_prescreen_is_part_of_an_nsga2_problem_only():
+    assert _config(name="nsga2", prescreen=4).problem_hash() != _config(name="nsga2", prescreen=8).problem_hash()
+    # plain NSGA-II, and the other methods, hash as before the option existed: the hashes of this config by
+    # version f029428, so that studies stored by it still resume (a changed default would break that too)
+    assert _config(name="nsga2", prescreen=1).problem_hash().startswith("d54d67565a67f710b538a796")
+    assert _config(name="tpe").problem_hash().startswith("bf103bae0d27e047f4a44f72")
+    assert not _config(name="nsga2").problem_hash().startswith("d54d67565a67")  # the default pre-screens
+    assert _config(name="tpe", prescreen=4).problem_hash() == _config(name="tpe", prescreen=8).problem_hash()
+    assert _config(name="nsga2", prescreen=5).method_spec().prescreen == 5
+
+
+def test_method_spec_rejects_no_candidates():
+    from flipflow_opt.optimise import MethodSpec
+
+    with pytest.raises(ValueError, match="method.prescreen"):
+        MethodSpec("nsga2", prescreen=0)
+
+
+def test_nsga2_trials_are_reproducible_in_fresh_processes(tmp_path):
+    """Two fresh processes, same seed, --jobs 1: the same trials, including the pre-screened generations."""
+    cfg = tmp_path / "nsga2.toml"
+    cfg.write_text(TWO.read_text().replace('name = "tpe"', 'name = "nsga2"\npopulation_size = 6'))
+    for name in ("a", "b"):
+        p = _cli("run", cfg, "--name", name, "--n-trials", 18, "--quiet", "--out", tmp_path, cwd=tmp_path)
+        assert p.returncode == 0, p.stderr
+    a, b = (_trials_without_timing(tmp_path / n / "trials.csv") for n in ("a", "b"))
+    pd.testing.assert_frame_equal(a, b)
+    assert len(a) == 18
 
 
 def test_kill_minus_9_then_rerun_gives_exactly_the_budget(tmp_path):
@@ -140,6 +177,7 @@ def test_unopenable_storage_exits_2(tmp_path):
     (lambda d: d["constraints"][0].update(metric="stress"), "constraints[0].metric"),
     (lambda d: d["method"].update(name="annealing"), "method.name"),
     (lambda d: d["method"].update(colour="red"), "method.colour: unknown key"),
+    (lambda d: d["method"].update(name="nsga2", prescreen=0), "method.prescreen"),
     (lambda d: d["design"]["variables"]["k2x"].update(log=True, low=-1.0), "design.variables.k2x"),
 ])
 def test_bad_optimise_config(edit, expected):

@@ -32,6 +32,13 @@ from flipflow_opt.optimise.distributed import (
     redact_url,
     worker_id,
 )
+from flipflow_opt.optimise.prescreen import (
+    DEFAULT_PRESCREEN,
+    MAX_TRAIN,
+    MIN_TRAIN,
+    N_RESTARTS,
+    PrescreenedChildGeneration,
+)
 from flipflow_opt.optimise.problem import Problem
 from flipflow_opt.pipeline.cache import code_version
 
@@ -50,10 +57,13 @@ class MethodSpec:
     n_doe: int = 0  # 0: automatic (4·d + 2)
     tolerance: float = 0.005  # surrogate/full-model agreement that stops the surrogate method
     max_elasticity: tuple = ()
+    prescreen: int = DEFAULT_PRESCREEN  # NSGA-II: candidates per evaluated child (1: plain NSGA-II)
 
     def __post_init__(self):
         if self.name not in METHODS:
             raise ParameterError("method", self.name, f"one of {METHODS}")
+        if int(self.prescreen) < 1:
+            raise ParameterError("method.prescreen", self.prescreen, "an integer >= 1 (1: plain NSGA-II)")
 
 
 TPE_MULTIVARIATE = True  # TPE models the variables jointly (code, not config: recorded by sampler_settings)
@@ -72,7 +82,7 @@ def make_sampler(problem: Problem, method: MethodSpec, seed: int):
         return optuna.samplers.TPESampler(seed=seed, n_startup_trials=method.n_startup_trials,
                                           multivariate=TPE_MULTIVARIATE)
     if method.name == "nsga2":
-        return nsga2_sampler(method.population_size, seed)
+        return nsga2_sampler(method.population_size, seed, method.prescreen)
     if method.name == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     if method.name == "surrogate":
@@ -92,16 +102,24 @@ NSGA2_BLX_ALPHA = 0.5
 NSGA2_MUTATION_ETA = 20.0
 
 
-def nsga2_sampler(population_size: int, seed: int) -> optuna.samplers.NSGAIISampler:
-    """Optuna's NSGA-II with the operators above (Deb et al. 2002 for the polynomial mutation)."""
+def nsga2_sampler(population_size: int, seed: int | None,
+                  prescreen: int = DEFAULT_PRESCREEN) -> optuna.samplers.NSGAIISampler:
+    """Optuna's NSGA-II with the operators above (Deb et al. 2002 for the polynomial mutation); each child is
+    the best of ``prescreen`` candidates by Gaussian-process surrogates (:mod:`flipflow_opt.optimise.prescreen`;
+    1: plain NSGA-II, every candidate evaluated)."""
     from optuna.samplers.nsgaii import BLXAlphaCrossover, PolynomialMutation
 
     with warnings.catch_warnings():  # PolynomialMutation is marked experimental in Optuna 5
         warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
-        mutation = PolynomialMutation(eta=NSGA2_MUTATION_ETA)
-        return optuna.samplers.NSGAIISampler(seed=seed, population_size=population_size,
-                                             crossover=BLXAlphaCrossover(alpha=NSGA2_BLX_ALPHA),
-                                             mutation=mutation, mutation_prob=1.0)
+        sampler = optuna.samplers.NSGAIISampler(seed=seed, population_size=population_size,
+                                                crossover=BLXAlphaCrossover(alpha=NSGA2_BLX_ALPHA),
+                                                mutation=PolynomialMutation(eta=NSGA2_MUTATION_ETA), mutation_prob=1.0)
+    if prescreen > 1:
+        # wraps the sampler's own child generation (its operators and random state, which reseed_rng reseeds);
+        # the constructor's child_generation_strategy argument would need Optuna's private strategy class
+        sampler._child_generation_strategy = PrescreenedChildGeneration(sampler._child_generation_strategy,
+                                                                        prescreen, seed=seed)
+    return sampler
 
 
 def sampler_settings(method: MethodSpec) -> dict:
@@ -113,7 +131,9 @@ def sampler_settings(method: MethodSpec) -> dict:
     if method.name == "nsga2":
         return {"sampler": "optuna.NSGAIISampler", "population_size": method.population_size,
                 "crossover": f"BLXAlpha(alpha={NSGA2_BLX_ALPHA:g})", "mutation": f"Polynomial(eta={NSGA2_MUTATION_ETA:g})",
-                "mutation_prob": 1.0}
+                "mutation_prob": 1.0, "prescreen": method.prescreen,
+                **({"prescreen_surrogate": f"GaussianProcess (n_restarts {N_RESTARTS}) on the complete trials of the "
+                    f"earlier generations (the last {MAX_TRAIN}, at least {MIN_TRAIN})"} if method.prescreen > 1 else {})}
     if method.name == "random":
         return {"sampler": "optuna.RandomSampler"}
     if method.name == "surrogate":
