@@ -1,14 +1,16 @@
-"""NSGA-II's variation operators on standard two-objective test problems: the package's (BLX-α crossover,
-polynomial mutation on every variable: ``flipflow_opt.optimise.runner.nsga2_sampler``) against Optuna's
-defaults (uniform crossover; mutation = uniform redraw of each variable with probability 1/d), by the hypervolume of the
-feasible front after a fixed budget, median over seeds. A check that the operators chosen for the
-constraint-active single-objective problem (``bench_optimise.py``) do not cost multi-objective quality.
+"""NSGA-II on standard two-objective test problems: the package's sampler
+(``flipflow_opt.optimise.runner.nsga2_sampler``: BLX-α crossover, polynomial mutation on every variable, and
+surrogate pre-screening of the offspring) with pre-screening off (``prescreen = 1``, the operators alone) and at
+its default, against Optuna's defaults (uniform crossover; mutation = uniform redraw of each variable with
+probability 1/d), by the hypervolume of the feasible front after a fixed budget, median over seeds. A check that
+the choices made for the constraint-active single-objective problem (``bench_optimise.py``) do not cost
+multi-objective quality.
 
 Problems (minimise both): ZDT1 and ZDT2 (Zitzler, Deb & Thiele 2000) with 4 variables in [0, 1]; SRN
 (Srinivas & Deb 1994: 2 variables in [-20, 20], 2 constraints); TNK (Tanaka 1995: 2 variables in (0, π],
 2 constraints).
 
-Run: python benchmarks/bench_nsga2_operators.py [--budget 200] [--seeds 20] [--population 20]
+Run: python benchmarks/bench_nsga2_operators.py [--budget 200] [--seeds 20] [--population 20] [--prescreen K]
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ import numpy as np
 import optuna
 from _common import machine_info
 
+from flipflow_opt.optimise.prescreen import DEFAULT_PRESCREEN
 from flipflow_opt.optimise.runner import nsga2_sampler
 
 
@@ -83,18 +86,23 @@ def main(argv=None) -> int:
     ap.add_argument("--budget", type=int, default=200)
     ap.add_argument("--seeds", type=int, default=20)
     ap.add_argument("--population", type=int, default=20)
+    ap.add_argument("--prescreen", type=int, default=DEFAULT_PRESCREEN)
     args = ap.parse_args(argv)
     optuna.logging.set_verbosity(optuna.logging.ERROR)
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
     print(machine_info())
     print(f"budget {args.budget}, population {args.population}, seeds 0-{args.seeds - 1}: median hypervolume "
           "of the feasible front (higher is better)")
-    print(f"{'problem':12s} {'Optuna default':>15s} {'package':>10s} {'package / default':>18s}")
+    k = args.prescreen
+    print(f"{'problem':12s} {'Optuna default':>15s} {'operators':>10s} {f'prescreen {k}':>13s} "
+          f"{'operators / default':>20s} {'prescreen / default':>20s}")
     for name in PROBLEMS:
+        seeds = range(args.seeds)
         ref = np.median([run(name, optuna.samplers.NSGAIISampler(seed=s, population_size=args.population), args.budget)
-                         for s in range(args.seeds)])
-        ours = np.median([run(name, nsga2_sampler(args.population, s), args.budget) for s in range(args.seeds)])
-        print(f"{name:12s} {ref:15.4g} {ours:10.4g} {ours / ref:18.3f}", flush=True)
+                         for s in seeds])
+        ops = np.median([run(name, nsga2_sampler(args.population, s, prescreen=1), args.budget) for s in seeds])
+        pre = np.median([run(name, nsga2_sampler(args.population, s, prescreen=k), args.budget) for s in seeds])
+        print(f"{name:12s} {ref:15.4g} {ops:10.4g} {pre:13.4g} {ops / ref:20.3f} {pre / ref:20.3f}", flush=True)
     return 0
 
 

@@ -1,5 +1,5 @@
-"""Full-model evaluations that the surrogate method, TPE, NSGA-II (and Optuna's NSGA-II with its default
-operators) and random search need to come within 1 % of the grid optimum on the two-variable test problem (k2x,
+"""Full-model evaluations that the surrogate method, TPE, NSGA-II (the package's, with surrogate pre-screening of
+its offspring; the same without pre-screening; and Optuna's NSGA-II with its default operators) and random search need to come within 1 % of the grid optimum on the two-variable test problem (k2x,
 operating frequency, panel stress <= 500 kPa; 20 elements, 10 cycles), over 20 seeds (medians, with a bootstrap
 interval of each ratio to random search: the counts are heavy-tailed, so a handful of seeds does not determine
 them), then study throughput with --jobs 1 and --jobs 2 (journal file) and with 1, 2 and 4 ``flipflow worker``
@@ -31,12 +31,13 @@ from flipflow_opt.study.config import load_config
 from flipflow_opt.study.optimise_study import RunOptions, run_optimise_study
 
 TWO = Path(__file__).resolve().parents[1] / "tests" / "data" / "two_variable.toml"
-#: label -> (method, MethodSpec options); "nsga2-optuna" is Optuna's NSGA-II with its default operators (the
-#: package's NSGA-II before it took BLX-α and polynomial mutation), "nsga2-p10" a population of 5·d = 10
+#: label -> (method, MethodSpec options); "nsga2-plain" is the package's NSGA-II without pre-screening
+#: (prescreen = 1), "nsga2-optuna" Optuna's NSGA-II with its default operators (the package's NSGA-II before it
+#: took BLX-α and polynomial mutation), "nsga2-p10" a population of 5·d = 10
 VARIANTS = {"surrogate": ("surrogate", {}), "tpe": ("tpe", {}), "nsga2": ("nsga2", {}),
-            "nsga2-optuna": ("nsga2-optuna", {}), "nsga2-p10": ("nsga2", {"population_size": 10}),
-            "random": ("random", {})}
-DEFAULT_VARIANTS = ["surrogate", "tpe", "nsga2", "nsga2-optuna", "random"]
+            "nsga2-plain": ("nsga2", {"prescreen": 1}), "nsga2-optuna": ("nsga2-optuna", {}),
+            "nsga2-p10": ("nsga2", {"population_size": 10}), "random": ("random", {})}
+DEFAULT_VARIANTS = ["surrogate", "tpe", "nsga2", "nsga2-plain", "nsga2-optuna", "random"]
 
 
 def _box() -> tuple[tuple[float, float], tuple[float, float], float]:
