@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 from _common import machine_info
 
-from flipflow_opt.pipeline import evaluate_many
+from flipflow_opt.optimise.scan import grid_scan
 from flipflow_opt.study.config import load_config
 from flipflow_opt.study.optimise_study import RunOptions, run_optimise_study
 
@@ -51,12 +51,11 @@ K_RANGE, F_RANGE, LIMIT = _box()
 
 
 def grid(n: int) -> tuple[np.ndarray, np.ndarray]:
-    """Panel acceleration [g] and stress [Pa] of the problem on an ``n`` × ``n`` grid of its box."""
-    pb = load_config(TWO).build_problem()
-    K, F = np.linspace(*K_RANGE, n), np.linspace(*F_RANGE, n)
-    recs = evaluate_many([pb.design({"k2x": k, "operating_hz": f}) for k in K for f in F], processes=2, quiet=True)
-    return (np.array([r["panel_max_acceleration_g"] for r in recs]),
-            np.array([r["panel_max_stress_pa"] for r in recs]))
+    """Panel acceleration [g] and stress [Pa] of the problem on an ``n`` × ``n`` grid of its box (k2x varying
+    slowest)."""
+    scan = grid_scan(load_config(TWO).build_problem(), n, processes=2)
+    return (np.array([r["panel_max_acceleration_g"] for _, r in scan]),
+            np.array([r["panel_max_stress_pa"] for _, r in scan]))
 
 
 def grid_optimum(n: int = 25) -> float:

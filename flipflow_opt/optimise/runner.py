@@ -316,6 +316,11 @@ def ask_lock(storage_url: str, study_name: str, lock_path: str | None):
     return _FileLock(Path(lock_path) if lock_path else None)
 
 
+def _running(trials) -> int:
+    """Trials still running (in this process, another, or left by a killed one until failed as stale)."""
+    return sum(1 for t in trials if t.state == TrialState.RUNNING)
+
+
 def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodSpec, budget: int, seed: int,
             lock_path: str | None, quiet: bool, heartbeat_s: int = DEFAULT_HEARTBEAT_S) -> int:
     """Ask, evaluate and tell until the study holds ``budget`` finished trials; returns trials run here.
@@ -338,14 +343,14 @@ def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodS
             trial = None
             with lock:
                 trials = study.get_trials(deepcopy=False)
-                running = sum(1 for t in trials if t.state == TrialState.RUNNING)
+                running = _running(trials)
                 # stale trials: looked for once per heartbeat, and whenever running trials hold the budget
                 if beats and running and (time.monotonic() - last_check > heartbeat_s
                                           or counted(trials) + running >= budget):
                     last_check = time.monotonic()
                     if fail_stale_by_heartbeat(study):
                         trials = study.get_trials(deepcopy=False)
-                        running = sum(1 for t in trials if t.state == TrialState.RUNNING)
+                        running = _running(trials)
                 n_done = counted(trials)
                 if n_done >= budget or (should_stop is not None and should_stop(study)):
                     break
