@@ -35,3 +35,23 @@ def best_of(fn, repeats: int):
         out = fn()
         best = min(best, time.perf_counter() - t0)
     return best, out
+
+
+def hypervolume(points, ref) -> float:
+    """Volume dominated by ``points`` (m, k; every objective minimised) and bounded by ``ref`` (k,): exact, by
+    slicing along the last objective (While et al. 2006, HSO); points not strictly below ``ref`` in every
+    objective add nothing. Fine for the few objectives and ~100 points of these benchmarks."""
+    p = np.asarray(points, float).reshape(-1, len(ref))
+    ref = np.asarray(ref, float)
+    p = p[np.all(p < ref, axis=1)]
+    if not len(p):
+        return 0.0
+    if p.shape[1] == 1:
+        return float(ref[0] - p[:, 0].min())
+    p = p[np.argsort(p[:, -1], kind="stable")]
+    total = 0.0
+    for i in range(len(p)):  # the slab between the i-th and the next point's last objective
+        top = p[i + 1, -1] if i + 1 < len(p) else ref[-1]
+        if top > p[i, -1]:
+            total += (top - p[i, -1]) * hypervolume(p[: i + 1, :-1], ref[:-1])
+    return float(total)

@@ -21,7 +21,7 @@ import warnings
 
 import numpy as np
 import optuna
-from _common import machine_info
+from _common import hypervolume, machine_info
 
 from flipflow_opt.optimise.prescreen import DEFAULT_PRESCREEN
 from flipflow_opt.optimise.runner import nsga2_sampler
@@ -54,20 +54,6 @@ PROBLEMS = {"ZDT1 (d=4)": (zdt1, 4, 0.0, 1.0, (1.1, 11.0)), "ZDT2 (d=4)": (zdt2,
             "SRN": (srn, 2, -20.0, 20.0, (250.0, 50.0)), "TNK": (tnk, 2, 1e-9, np.pi, (1.2, 1.2))}
 
 
-def hypervolume_2d(points: np.ndarray, ref: tuple[float, float]) -> float:
-    """Area dominated by ``points`` (minimisation) and bounded by ``ref``; points not below ``ref`` are ignored."""
-    p = points[np.all(points < np.asarray(ref), axis=1)] if len(points) else points
-    if not len(p):
-        return 0.0
-    p = p[np.argsort(p[:, 0], kind="stable")]
-    area, best_f2 = 0.0, ref[1]
-    for f1, f2 in p:
-        if f2 < best_f2:
-            area += (ref[0] - f1) * (best_f2 - f2)
-            best_f2 = f2
-    return float(area)
-
-
 def run(problem: str, sampler, budget: int) -> float:
     fn, d, lo, hi, ref = PROBLEMS[problem]
     study = optuna.create_study(directions=["minimize"] * 2, sampler=sampler)
@@ -78,7 +64,7 @@ def run(problem: str, sampler, budget: int) -> float:
             t.set_constraint(f"c{i}", float(v))
         study.tell(t, f)
     feas = np.array([t.values for t in study.trials if all(v <= 0 for v in t.constraints.values())])
-    return hypervolume_2d(feas, ref)
+    return hypervolume(feas, ref)
 
 
 def main(argv=None) -> int:

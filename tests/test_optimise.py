@@ -50,7 +50,7 @@ def test_method_reaches_the_grid_optimum_with_active_constraint(tmp_path, grid_o
     assert sampler["sampler"] == {"tpe": "optuna.TPESampler", "nsga2": "optuna.NSGAIISampler"}[method]
     if method == "nsga2":
         assert sampler["mutation"].startswith("Polynomial") and sampler["population_size"] == 20
-        assert sampler["prescreen"] == cfg.method.prescreen > 1  # the default pre-screens the offspring
+        assert sampler["prescreen"] == 8  # automatic, one objective: the offspring are pre-screened
 
 
 def _trials_without_timing(path):
@@ -81,6 +81,14 @@ def test_prescreen_is_part_of_an_nsga2_problem_only():
     assert not _config(name="nsga2").problem_hash().startswith("d54d67565a67")  # the default pre-screens
     assert _config(name="tpe", prescreen=4).problem_hash() == _config(name="tpe", prescreen=8).problem_hash()
     assert _config(name="nsga2", prescreen=5).method_spec().prescreen == 5
+    # automatic (0): 8 for one objective, the same problem as an explicit 8; plain NSGA-II for several objectives
+    assert _config(name="nsga2").method_spec().prescreen == 8
+    assert _config(name="nsga2").problem_hash() == _config(name="nsga2", prescreen=8).problem_hash()
+    two = load_config(TWO).model_dump(mode="json")
+    two["method"]["name"] = "nsga2"
+    two["objectives"].append({"metric": "panel_max_stress_pa", "direction": "minimize"})
+    auto, plain = parse_config(two, "two"), parse_config({**two, "method": {**two["method"], "prescreen": 1}}, "two")
+    assert auto.method_spec().prescreen == 1 and auto.problem_hash() == plain.problem_hash()
 
 
 def test_method_spec_rejects_no_candidates():
@@ -177,7 +185,7 @@ def test_unopenable_storage_exits_2(tmp_path):
     (lambda d: d["constraints"][0].update(metric="stress"), "constraints[0].metric"),
     (lambda d: d["method"].update(name="annealing"), "method.name"),
     (lambda d: d["method"].update(colour="red"), "method.colour: unknown key"),
-    (lambda d: d["method"].update(name="nsga2", prescreen=0), "method.prescreen"),
+    (lambda d: d["method"].update(name="nsga2", prescreen=-1), "method.prescreen"),
     (lambda d: d["design"]["variables"]["k2x"].update(log=True, low=-1.0), "design.variables.k2x"),
 ])
 def test_bad_optimise_config(edit, expected):

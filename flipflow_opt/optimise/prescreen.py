@@ -40,13 +40,22 @@ from flipflow_opt.optimise.surrogate_sampler import _Box, _constraints
 from surrogates.errors import SurrogateError
 from surrogates.multivariate import MAX_DIM, MIN_DIM, GaussianProcess
 
-#: Default number of candidates per evaluated child, and the training-set bounds of the surrogates.
+#: Default number of candidates per evaluated child (one objective), and the training-set bounds of the surrogates.
 DEFAULT_PRESCREEN = 8
 MIN_TRAIN = 6
 MAX_TRAIN = 120
 #: Random starts of each Gaussian-process fit besides the default start (the GP's own default is 5: a ranking
 #: of candidates needs less than an optimiser's model, and the fits are the cost of pre-screening)
 N_RESTARTS = 1
+
+
+def automatic_prescreen(n_objectives: int) -> int:
+    """``prescreen = 0`` (automatic): :data:`DEFAULT_PRESCREEN` for one objective, 1 (plain NSGA-II) for several.
+
+    On the three-objective ``studies/pareto.toml`` the ε rule concentrated the children and lost hypervolume
+    in two of three seeds (docs/benchmarks.md §5), while it cut the single-objective benchmark's evaluations by
+    60 %; so several objectives pre-screen only when asked."""
+    return DEFAULT_PRESCREEN if int(n_objectives) == 1 else 1
 
 
 def nondominated(points: np.ndarray) -> np.ndarray:

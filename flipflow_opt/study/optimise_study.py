@@ -23,7 +23,7 @@ from pydantic import Field, model_validator
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.optimise import Constraint, MethodSpec, Objective, Problem, Variable
 from flipflow_opt.optimise.distributed import redact_config, redact_url
-from flipflow_opt.optimise.prescreen import DEFAULT_PRESCREEN
+from flipflow_opt.optimise.prescreen import automatic_prescreen
 from flipflow_opt.optimise.problem import DEFAULT_TIES, PROBLEM_METRICS, resolve
 from flipflow_opt.optimise.robustness import Robustness, drifted_design
 from flipflow_opt.optimise.runner import (
@@ -102,8 +102,9 @@ class MethodSection(ConfigModel):
     n_doe: int = Field(default=0, ge=0, le=10_000)  # DOE size; 0: automatic (4·d + 2)
     tolerance: float = Field(default=0.005, gt=0.0, lt=0.5)  # surrogate/full-model agreement of the stop rule
     max_elasticity: dict[str, Annotated[float, Field(gt=0.0, lt=1e6)]] = {}  # variable → |∂ln f/∂ln x| bound
-    # NSGA-II: candidates per evaluated child, judged by surrogates (1: plain NSGA-II; docs/optimise.md)
-    prescreen: int = Field(default=DEFAULT_PRESCREEN, ge=1, le=1000)
+    # NSGA-II: candidates per evaluated child, judged by surrogates (1: plain NSGA-II; 0: automatic, 8 for one
+    # objective and 1 for several; docs/optimise.md)
+    prescreen: int = Field(default=0, ge=0, le=1000)
 
 
 class RobustnessSection(ConfigModel):
@@ -203,19 +204,24 @@ class OptimiseStudyConfig(StudyConfig):
         if d["method"]["name"] != "surrogate":  # the surrogate method's options: absent from the other methods'
             for k in ("n_doe", "tolerance", "max_elasticity"):  # hashes, so studies made before they existed resume
                 d["method"].pop(k, None)
-        if d["method"]["name"] != "nsga2" or d["method"].get("prescreen") == 1:  # plain NSGA-II hashes as before
-            d["method"].pop("prescreen", None)
+        d["method"]["prescreen"] = self.prescreen()  # the value in force: automatic and explicit 8 are one problem
+        if d["method"]["name"] != "nsga2" or d["method"]["prescreen"] == 1:  # plain NSGA-II hashes as before
+            d["method"].pop("prescreen")
         part = {k: d[k] for k in ("machine", "design", "objectives", "constraints", "method")}
         part["seed"] = d["study"]["seed"]
         if d.get("robustness") is not None:  # absent: the hash of a study made before the option existed
             part["robustness"] = d["robustness"]
         return hashlib.sha256(json.dumps(part, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
+    def prescreen(self) -> int:
+        """NSGA-II's candidates per evaluated child in force (``method.prescreen``, or automatic for 0)."""
+        return self.method.prescreen or automatic_prescreen(len(self.objectives))
+
     def method_spec(self) -> MethodSpec:
         """The search method."""
         m = self.method
         return MethodSpec(m.name, m.n_startup_trials, m.population_size, m.grid_points, m.n_doe, m.tolerance,
-                          tuple(sorted(m.max_elasticity.items())), m.prescreen)
+                          tuple(sorted(m.max_elasticity.items())), self.prescreen())
 
 
 class NoFeasibleDesign(RuntimeError):
