@@ -41,8 +41,13 @@ def hypervolume(points, ref) -> float:
     """Volume dominated by ``points`` (m, k; every objective minimised) and bounded by ``ref`` (k,): exact, by
     slicing along the last objective (While et al. 2006, HSO); points not strictly below ``ref`` in every
     objective add nothing. Fine for the few objectives and ~100 points of these benchmarks."""
-    p = np.asarray(points, float).reshape(-1, len(ref))
     ref = np.asarray(ref, float)
+    p = np.asarray(points, float)
+    if p.size == 0:
+        return 0.0
+    p = np.atleast_2d(p)
+    if p.shape[1] != len(ref):
+        raise ValueError(f"points have {p.shape[1]} objectives, the reference point {len(ref)}")
     p = p[np.all(p < ref, axis=1)]
     if not len(p):
         return 0.0

@@ -91,11 +91,22 @@ def test_prescreen_is_part_of_an_nsga2_problem_only():
     assert auto.method_spec().prescreen == 1 and auto.problem_hash() == plain.problem_hash()
 
 
-def test_method_spec_rejects_no_candidates():
+def test_method_spec_prescreen_automatic_and_bad():
     from flipflow_opt.optimise import MethodSpec
+    from flipflow_opt.optimise.prescreen import PrescreenedChildGeneration
+    from flipflow_opt.optimise.runner import make_sampler
 
     with pytest.raises(ValueError, match="method.prescreen"):
-        MethodSpec("nsga2", prescreen=0)
+        MethodSpec("nsga2", prescreen=-1)
+    one = load_config(TWO).build_problem()
+    data = load_config(TWO).model_dump(mode="json")
+    data["objectives"].append({"metric": "panel_max_stress_pa", "direction": "minimize"})
+    two = parse_config(data, "two").build_problem()
+    # the library's default (0) resolves as the config's: pre-screened for one objective, plain for several
+    strategy = make_sampler(one, MethodSpec("nsga2"), 0)._child_generation_strategy
+    assert isinstance(strategy, PrescreenedChildGeneration) and strategy.n_candidates == 8
+    assert not isinstance(make_sampler(two, MethodSpec("nsga2"), 0)._child_generation_strategy,
+                          PrescreenedChildGeneration)
 
 
 def test_nsga2_trials_are_reproducible_in_fresh_processes(tmp_path):

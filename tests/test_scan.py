@@ -33,7 +33,20 @@ def test_grid_scan_order_spacing_and_records():
     assert pb.design(p).body.k2y == pytest.approx(2 * p["k2x"])
 
 
-@pytest.mark.parametrize("n", [1, 2.5, "3"])
+@pytest.mark.parametrize("n", [1, 2.5, "3", True])
 def test_grid_scan_rejects_a_bad_point_count(n):
     with pytest.raises(ValueError, match="grid points per variable"):
         grid_scan(_problem(False), n)
+
+
+def test_grid_scan_refuses_a_huge_grid_and_takes_numpy_integers():
+    with pytest.raises(ValueError, match="at most 100000 points"):
+        grid_scan(_problem(False), 1000)
+    assert len(grid_scan(_problem(False), np.int64(2), processes=1)) == 4
+
+
+def test_grid_scan_of_a_robust_problem_carries_the_robustness_metrics():
+    data = load_config(TWO).model_dump(mode="json")
+    data["robustness"] = {"drift": 0.2, "max_acceleration_drop": 0.5}
+    scan = grid_scan(parse_config(data, "two").build_problem(), 2, processes=1)
+    assert all("robust_acceleration_drop" in rec for _, rec in scan)

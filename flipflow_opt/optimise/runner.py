@@ -38,6 +38,7 @@ from flipflow_opt.optimise.prescreen import (
     MIN_TRAIN,
     N_RESTARTS,
     PrescreenedChildGeneration,
+    automatic_prescreen,
 )
 from flipflow_opt.optimise.problem import Problem
 from flipflow_opt.pipeline.cache import code_version
@@ -57,13 +58,14 @@ class MethodSpec:
     n_doe: int = 0  # 0: automatic (4·d + 2)
     tolerance: float = 0.005  # surrogate/full-model agreement that stops the surrogate method
     max_elasticity: tuple = ()
-    prescreen: int = DEFAULT_PRESCREEN  # NSGA-II: candidates per evaluated child (1: plain NSGA-II)
+    prescreen: int = 0  # NSGA-II: candidates per evaluated child (1: plain NSGA-II; 0: automatic_prescreen)
 
     def __post_init__(self):
         if self.name not in METHODS:
             raise ParameterError("method", self.name, f"one of {METHODS}")
-        if int(self.prescreen) < 1:
-            raise ParameterError("method.prescreen", self.prescreen, "an integer >= 1 (1: plain NSGA-II)")
+        if int(self.prescreen) < 0:
+            raise ParameterError("method.prescreen", self.prescreen,
+                                 "an integer >= 0 (1: plain NSGA-II; 0: automatic, 8 for one objective, 1 for several)")
 
 
 TPE_MULTIVARIATE = True  # TPE models the variables jointly (code, not config: recorded by sampler_settings)
@@ -82,7 +84,8 @@ def make_sampler(problem: Problem, method: MethodSpec, seed: int):
         return optuna.samplers.TPESampler(seed=seed, n_startup_trials=method.n_startup_trials,
                                           multivariate=TPE_MULTIVARIATE)
     if method.name == "nsga2":
-        return nsga2_sampler(method.population_size, seed, method.prescreen)
+        return nsga2_sampler(method.population_size, seed,
+                             method.prescreen or automatic_prescreen(len(problem.directions)))
     if method.name == "random":
         return optuna.samplers.RandomSampler(seed=seed)
     if method.name == "surrogate":
@@ -133,7 +136,7 @@ def sampler_settings(method: MethodSpec) -> dict:
                 "crossover": f"BLXAlpha(alpha={NSGA2_BLX_ALPHA:g})", "mutation": f"Polynomial(eta={NSGA2_MUTATION_ETA:g})",
                 "mutation_prob": 1.0, "prescreen": method.prescreen,
                 **({"prescreen_surrogate": f"GaussianProcess (n_restarts {N_RESTARTS}) on the complete trials of the "
-                    f"earlier generations (the last {MAX_TRAIN}, at least {MIN_TRAIN})"} if method.prescreen > 1 else {})}
+                    f"earlier generations (the last {MAX_TRAIN}, at least {MIN_TRAIN})"} if method.prescreen != 1 else {})}
     if method.name == "random":
         return {"sampler": "optuna.RandomSampler"}
     if method.name == "surrogate":
