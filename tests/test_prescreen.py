@@ -36,6 +36,13 @@ def test_nondominated_keeps_the_front_once():
     assert sorted(map(tuple, front)) == [(0.0, 1.0), (0.5, 0.5), (1.0, 0.0)]
 
 
+def test_nondominated_mask_hand_values():
+    from flipflow_opt.optimise.pareto import nondominated_mask
+
+    a = np.array([[0.0, 1.0], [0.0, 1.0], [0.5, 0.5], [0.6, 0.6], [1.0, 0.0], [1.0, 1.0]])
+    assert nondominated_mask(a).tolist() == [True, True, True, False, True, False]  # equal rows both kept
+
+
 def _run(sampler, objective, n, directions=("minimize",)):
     study = optuna.create_study(directions=list(directions), sampler=sampler)
     with warnings.catch_warnings():

@@ -36,6 +36,7 @@ from optuna.samplers import NSGAIISampler
 from optuna.study import StudyDirection
 from optuna.trial import FrozenTrial, TrialState
 
+from flipflow_opt.optimise.pareto import nondominated_mask
 from flipflow_opt.optimise.surrogate_sampler import _Box, _constraints
 from surrogates.errors import SurrogateError
 from surrogates.multivariate import MAX_DIM, MIN_DIM, GaussianProcess
@@ -61,10 +62,7 @@ def automatic_prescreen(n_objectives: int) -> int:
 def nondominated(points: np.ndarray) -> np.ndarray:
     """The points (p, n_obj) that no other point dominates (all objectives minimised; duplicates kept once)."""
     P = np.unique(np.asarray(points, float).reshape(len(points), -1), axis=0)
-    le = np.all(P[:, None, :] <= P[None, :, :], axis=2)  # le[a, b]: a is no worse than b everywhere
-    lt = np.any(P[:, None, :] < P[None, :, :], axis=2)
-    dominated = np.any(le & lt, axis=0)
-    return P[~dominated]
+    return P[nondominated_mask(P)]
 
 
 def additive_epsilon(F: np.ndarray, points: np.ndarray, scale: np.ndarray) -> np.ndarray:

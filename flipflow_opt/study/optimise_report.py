@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 from optuna.trial import TrialState
 
 from flipflow_opt.optimise.distributed import redact_url
+from flipflow_opt.optimise.pareto import nondominated_mask
 from flipflow_opt.optimise.robustness import (
     Robustness,
     drift_regressions,
@@ -50,17 +51,6 @@ def trials_table(cfg, study) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def _pareto_mask(a: np.ndarray) -> np.ndarray:
-    """Non-dominated rows of ``a`` (all columns to be minimised)."""
-    keep = np.ones(len(a), dtype=bool)
-    for i in range(len(a)):
-        if keep[i]:
-            dominated = np.all(a <= a[i], axis=1) & np.any(a < a[i], axis=1)
-            if dominated.any():
-                keep[i] = False
-    return keep
-
-
 def _axes(cfg):
     """(x metric, x direction, y metric, y direction) of the Pareto front."""
     o = cfg.objectives
@@ -86,7 +76,7 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
     if len(feas):
         a = np.column_stack([feas[xm].astype(float) * (1 if xd == "minimize" else -1),
                              feas[ym].astype(float) * (1 if yd == "minimize" else -1)])
-        pareto = feas[_pareto_mask(a)].sort_values(xm)
+        pareto = feas[nondominated_mask(a)].sort_values(xm)
     # the paper's design and the drift sensitivity of the best design
     extra = [problem.base]  # the paper's design (the machine's base) on the study's model settings
     drift_labels, sweeps, n_sweep = [], {}, 0
