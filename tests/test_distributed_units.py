@@ -11,8 +11,9 @@ import pytest
 from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState
 
-from flipflow_opt.optimise.distributed import fail_stale_by_heartbeat, redact_url
-from flipflow_opt.optimise.runner import _GridSampler, counted, lock_file, open_storage
+from flipflow_opt.optimise.distributed import redact_url
+from flipflow_opt.optimise.liveness import claim
+from flipflow_opt.optimise.runner import _GridSampler, counted, fail_stale, lock_file, open_storage
 from flipflow_opt.study.config import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,15 +42,15 @@ def _sqlite_study(tmp_path, sampler=None):
 
 
 def test_a_running_trial_without_a_worker_is_failed_as_stale_under_the_lock(tmp_path):
-    """A worker asks, beats and sets ``worker`` inside the ask lock: a RUNNING trial without it, seen by a
+    """A worker asks, beats and records its owner inside the ask lock: a RUNNING trial without one, seen by a
     lock holder, belongs to a worker that died in between."""
     study = _sqlite_study(tmp_path)
     dists = {"x": FloatDistribution(0.0, 1.0)}
     orphan = study.ask(dists)
     alive = study.ask(dists)
     study._storage.record_heartbeat(alive._trial_id)
-    alive.set_user_attr("worker", "host:1")
-    assert fail_stale_by_heartbeat(study) == 1
+    claim(study._storage, alive._trial_id, "host:1", 0)
+    assert fail_stale(study, heartbeat_s=60) == 1
     by_number = {t.number: t for t in study.get_trials(deepcopy=False)}
     assert by_number[orphan.number].state == TrialState.FAIL and by_number[orphan.number].user_attrs["stale"]
     assert by_number[alive.number].state == TrialState.RUNNING  # its heartbeat is fresh
@@ -72,7 +73,7 @@ def test_the_grid_refills_a_stale_trials_point_instead_of_duplicating_one(tmp_pa
 
 def test_the_sqlite_lock_file_sits_beside_the_database(tmp_path):
     assert lock_file(f"sqlite:///{tmp_path}/a.db", "s", "elsewhere") == f"{tmp_path}/a.db.s.lock"
-    assert lock_file("journal:x", "s", "results/s/.ask.lock") == "results/s/.ask.lock"
+    assert lock_file("journal:results/s/study.journal", "s") == "results/s/study.journal.ask.lock"
     assert lock_file("postgresql://u@h/d", "s", "x") is None
 
 

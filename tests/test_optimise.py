@@ -142,6 +142,9 @@ def test_kill_minus_9_then_rerun_gives_exactly_the_budget(tmp_path):
     assert counted == 30
     assert df["trial"].is_unique
     assert (df.loc[stale, "state"] == "FAIL").all()
+    assert all("has exited" in r for r in reason[stale])  # its process is provably gone
+    done = df[df["state"] == "COMPLETE"]  # the resume took a seed of its own: no design evaluated twice
+    assert len(set(zip(done["param_k2x"], done["param_operating_hz"]))) == len(done)
 
 
 def test_changed_problem_is_refused_and_the_study_untouched(tmp_path):

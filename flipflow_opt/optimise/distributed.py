@@ -5,25 +5,23 @@
   never exceed the budget (Optuna's ``MaxTrialsCallback`` counts without a lock and can overshoot). The
   lock belongs to the worker's database session, so a killed worker releases it with its connection.
 * **Killed workers.** A running trial records a heartbeat every ``heartbeat_s`` seconds from a thread;
-  a trial whose heartbeat is older than the grace period (3 × the interval) is failed as stale (user
-  attribute ``stale = True``) by the next worker that takes the lock, and does not count. While the
+  a trial whose heartbeat is older than the grace period (3 × the interval), or whose process on the same
+  machine is gone, is failed as stale (user attributes ``stale = True``, ``stale_reason``) by the next
+  worker that takes the lock, and does not count (:mod:`flipflow_opt.optimise.liveness`). While the
   budget is taken by running trials a worker waits rather than leaves, so a stale trial's slot is
   refilled.
-* **Provenance.** Every trial records the worker (``host:pid``) that ran it.
+* **Provenance.** Every trial records the worker (``host:pid``), its owner process and the seed of the
+  process that asked it.
 
-Other RDB back ends (SQLite) use the same heartbeat rules with the local file lock instead.
+Other RDB back ends (SQLite) use the same rules with the local file lock instead.
 """
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import os
 import re
 import socket
-import threading
-
-from optuna.trial import TrialState
 
 
 def redact_url(url: str) -> str:
@@ -93,53 +91,5 @@ class AdvisoryLock:
         self._engine.dispose()
 
 
-@contextlib.contextmanager
-def heartbeat(storage, trial_id: int, interval_s: float):
-    """Record the trial's heartbeat now and every ``interval_s`` seconds until the block ends."""
-    storage.record_heartbeat(trial_id)
-    stop = threading.Event()
-
-    def beat():
-        while not stop.wait(interval_s):
-            try:
-                storage.record_heartbeat(trial_id)
-            except Exception:  # noqa: BLE001 - a lost beat is tolerated; the grace period covers it
-                pass
-
-    th = threading.Thread(target=beat, name=f"heartbeat-{trial_id}", daemon=True)
-    th.start()
-    try:
-        yield
-    finally:
-        stop.set()
-        th.join()
-
-
-def fail_as_stale(storage, trial_id: int) -> bool:
-    """Fail a running trial as stale: user attribute ``stale = True`` (so it is not counted towards the budget)
-    and state FAIL. Returns whether this call changed its state."""
-    storage.set_trial_user_attr(trial_id, "stale", True)
-    return bool(storage.set_trial_state_values(trial_id, state=TrialState.FAIL))
-
-
-def fail_stale_by_heartbeat(study) -> int:
-    """Fail (as stale) the running trials whose heartbeat is older than the storage's grace period, and the
-    running trials that carry no ``worker`` attribute: a worker asks, records the first heartbeat and sets
-    that attribute inside the ask lock, so a caller holding the lock that sees such a trial knows its worker
-    died in between. Returns how many were failed. Call with the ask lock held."""
-    storage = study._storage
-    stale = set(storage._get_stale_trial_ids(study._study_id))  # the database's clock, not this machine's
-    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        if "worker" not in t.user_attrs:
-            stale.add(t._trial_id)
-    n = 0
-    for tid in sorted(stale):
-        try:
-            n += fail_as_stale(storage, tid)
-        except Exception:  # noqa: BLE001 - another worker finished or failed it first
-            pass
-    return n
-
-
-__all__ = ["AdvisoryLock", "fail_as_stale", "fail_stale_by_heartbeat", "heartbeat", "is_postgres", "lock_key",
+__all__ = ["AdvisoryLock", "is_postgres", "lock_key",
            "redact_config", "redact_url", "worker_id"]

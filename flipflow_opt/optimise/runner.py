@@ -1,14 +1,15 @@
 """Optuna studies of a :class:`Problem`: samplers, storage, exact budget, resume, local parallelism.
 
 The budget counts finished trials: complete, plus failed with an evaluation failure reason. A trial
-left running by a killed process is failed as stale (``stale = True``) when the study is opened again
-and is not counted. Workers take a file lock around "count the trials, ask a new one", so several
-local processes can never overshoot the budget; each worker has its own seed derived from the study's.
+whose process is gone (or whose heartbeat stopped) is failed as stale (``stale = True``, with its
+``stale_reason``) and not counted: :mod:`flipflow_opt.optimise.liveness`. Workers take a lock around
+"count the trials, ask a new one", so several processes can never overshoot the budget; every process
+that joins a study takes a join number from the storage and a seed derived from it (:func:`join_study`).
 """
 
 from __future__ import annotations
 
-import contextlib
+import datetime
 import fcntl
 import multiprocessing as mp
 import sys
@@ -23,15 +24,8 @@ from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState
 
 from flipflow_opt._validation import ParameterError
-from flipflow_opt.optimise.distributed import (
-    AdvisoryLock,
-    fail_as_stale,
-    fail_stale_by_heartbeat,
-    heartbeat,
-    is_postgres,
-    redact_url,
-    worker_id,
-)
+from flipflow_opt.optimise.distributed import AdvisoryLock, is_postgres, redact_url, worker_id
+from flipflow_opt.optimise.liveness import claim, fail_stale_trials, heartbeat
 from flipflow_opt.optimise.prescreen import (
     DEFAULT_PRESCREEN,
     MAX_TRAIN,
@@ -41,6 +35,7 @@ from flipflow_opt.optimise.prescreen import (
     automatic_prescreen,
 )
 from flipflow_opt.optimise.problem import Problem
+from flipflow_opt.optimise.storage_check import CheckedJournalFileBackend, StorageDamaged, check_sqlite
 from flipflow_opt.pipeline.cache import code_version
 
 METHODS = ("tpe", "nsga2", "random", "grid", "surrogate")
@@ -186,27 +181,31 @@ DEFAULT_HEARTBEAT_S = 10
 
 
 def open_storage(url: str, *, heartbeat_s: int = DEFAULT_HEARTBEAT_S):
-    """Optuna storage from a URL: ``journal:PATH`` (default kind, safe for local processes) or any RDB URL
-    (``sqlite:///…``, ``postgresql://user:password@host/db``; heartbeat every ``heartbeat_s`` seconds, grace
-    period three beats). Raises ParameterError naming the storage (password hidden) on failure."""
+    """Optuna storage from a URL: ``journal:PATH`` (default kind, safe for local processes; checked for a torn
+    or damaged record first, see :mod:`flipflow_opt.optimise.storage_check`) or any RDB URL (``sqlite:///…``,
+    checked with ``PRAGMA quick_check``; ``postgresql://user:password@host/db``; heartbeat every
+    ``heartbeat_s`` seconds, grace period three beats). Raises :class:`StorageDamaged` for a damaged file and
+    ParameterError naming the storage (password hidden) when it cannot be opened."""
     try:
         if url.startswith("journal:"):
             from optuna.storages import JournalStorage
-            from optuna.storages.journal import JournalFileBackend
 
             path = Path(url.removeprefix("journal:"))
             path.parent.mkdir(parents=True, exist_ok=True)
-            return JournalStorage(JournalFileBackend(str(path)))
-        warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)  # heartbeat args
+            return JournalStorage(CheckedJournalFileBackend(str(path)))
+        check_sqlite(url)
         # processes opening a new database create its tables once: under the study-independent schema lock
         lock = ask_lock(url, "__schema__", lock_file(url, "__schema__", None))
         engine = {"engine_kwargs": {"connect_args": {"connect_timeout": 10}, "pool_pre_ping": True}} if is_postgres(url) else {}
         try:
-            with lock:
+            with lock, warnings.catch_warnings():
+                warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)  # the heartbeat arguments
                 return optuna.storages.RDBStorage(url, heartbeat_interval=int(heartbeat_s),
                                                   grace_period=3 * int(heartbeat_s), **engine)
         finally:
             lock.close()
+    except StorageDamaged:
+        raise
     except Exception as err:  # noqa: BLE001 - any failure to open is a bad storage
         reason = redact_url(str(err).strip().splitlines()[0] if str(err).strip() else "")
         raise ParameterError("storage", redact_url(url),
@@ -214,7 +213,8 @@ def open_storage(url: str, *, heartbeat_s: int = DEFAULT_HEARTBEAT_S):
 
 
 def uses_heartbeat(url: str) -> bool:
-    """Whether the storage of ``url`` is an RDB with heartbeats (journal files have none)."""
+    """Whether the storage of ``url`` is an RDB with Optuna's heartbeat table (a journal file beats through
+    a trial attribute instead: :mod:`flipflow_opt.optimise.liveness`)."""
     return not url.startswith("journal:")
 
 
@@ -224,13 +224,12 @@ def counted(trials) -> int:
                or (t.state == TrialState.FAIL and "fail_reason" in t.user_attrs and not t.user_attrs.get("stale")))
 
 
-def fail_stale(study) -> int:
-    """Fail every trial left RUNNING (by a killed process) as stale; returns how many."""
-    n = 0
-    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        fail_as_stale(study._storage, t._trial_id)
-        n += 1
-    return n
+def fail_stale(study, *, heartbeat_s: int = DEFAULT_HEARTBEAT_S, rdb: bool | None = None) -> int:
+    """Fail the running trials that are stale by :mod:`flipflow_opt.optimise.liveness`'s rules (their process
+    is gone, their heartbeat is stale, or they have no owner); returns how many. Call with the ask lock held."""
+    if rdb is None:
+        rdb = isinstance(study._storage, optuna.storages.RDBStorage)
+    return len(fail_stale_trials(study, heartbeat_s=heartbeat_s, rdb=rdb))
 
 
 class _FileLock:
@@ -302,13 +301,16 @@ def _tell(study, problem: Problem, trial, rec: dict, objs, cons, duration_s: flo
         print(f"  trial {trial.number}: {text}", file=sys.stderr, flush=True)
 
 
-def lock_file(storage_url: str, study_name: str, default: str | Path | None) -> str | None:
-    """The local lock file of a study: beside the database of a ``sqlite:///`` URL (so that every process
-    on the machine shares it whatever its working directory), else ``default``; None for PostgreSQL."""
+def lock_file(storage_url: str, study_name: str, default: str | Path | None = None) -> str | None:
+    """The local lock file of a study, shared by every process on the machine whatever its working directory:
+    beside the database of a ``sqlite:///`` URL, beside the journal file of a ``journal:`` URL; None for
+    PostgreSQL (an advisory lock), else ``default``."""
     if is_postgres(storage_url):
         return None
     if storage_url.startswith("sqlite:///") and storage_url != "sqlite:///:memory:":
         return f"{storage_url.removeprefix('sqlite:///').split('?', 1)[0]}.{study_name}.lock"
+    if storage_url.startswith("journal:"):
+        return f"{storage_url.removeprefix('journal:')}.ask.lock"
     return str(default) if default is not None else None
 
 
@@ -324,20 +326,23 @@ def _running(trials) -> int:
     return sum(1 for t in trials if t.state == TrialState.RUNNING)
 
 
-def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodSpec, budget: int, seed: int,
-            lock_path: str | None, quiet: bool, heartbeat_s: int = DEFAULT_HEARTBEAT_S) -> int:
-    """Ask, evaluate and tell until the study holds ``budget`` finished trials; returns trials run here.
+def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodSpec, budget: int, study_seed: int,
+            lock_path: str | None, quiet: bool, heartbeat_s: int = DEFAULT_HEARTBEAT_S, role: str = "run") -> int:
+    """Join the study (a join number and a seed of its own), then ask, evaluate and tell until the study holds
+    ``budget`` finished trials; returns the trials run here.
 
-    On an RDB storage, stale trials (no heartbeat for three beats) are failed under the lock and the
-    worker waits while the budget is taken by running trials, so a killed worker's slot is refilled; on
-    a journal file (one machine, stale trials failed when the study is opened) it leaves instead."""
+    Under the lock, stale trials (:mod:`flipflow_opt.optimise.liveness`) are looked for once per heartbeat and
+    whenever running trials hold the rest of the budget; the worker waits while they do, so the slot of a
+    killed process's trial is refilled and a live one is waited for."""
+    k, seed = join_study(storage_url, study_name, study_seed, lock_path, role=role)
+    if not quiet and role == "worker":
+        print(f"worker {worker_id()} joined study {study_name!r} as #{k} (seed {seed})", file=sys.stderr, flush=True)
     storage = open_storage(storage_url, heartbeat_s=heartbeat_s)
-    warnings.filterwarnings("ignore", message="Heartbeat of storage is supposed")  # we beat in ask-and-tell
     sampler = make_sampler(problem, method, seed)
     study = optuna.load_study(study_name=study_name, storage=storage, sampler=sampler)
     should_stop = getattr(sampler, "should_stop", None)  # a sampler may end the study early (converged)
     dists = distributions(problem)
-    beats = uses_heartbeat(storage_url)
+    rdb = uses_heartbeat(storage_url)
     me = worker_id()
     lock = ask_lock(storage_url, study_name, lock_path)
     done, last_check = 0, -float("inf")
@@ -347,27 +352,29 @@ def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodS
             with lock:
                 trials = study.get_trials(deepcopy=False)
                 running = _running(trials)
-                # stale trials: looked for once per heartbeat, and whenever running trials hold the budget
-                if beats and running and (time.monotonic() - last_check > heartbeat_s
-                                          or counted(trials) + running >= budget):
+                if running and (time.monotonic() - last_check > heartbeat_s or counted(trials) + running >= budget):
                     last_check = time.monotonic()
-                    if fail_stale_by_heartbeat(study):
+                    failed = fail_stale_trials(study, heartbeat_s=heartbeat_s, rdb=rdb)
+                    for number, reason in failed:
+                        if not quiet:
+                            print(f"  trial {number}: failed as stale ({reason})", file=sys.stderr, flush=True)
+                    if failed:
                         trials = study.get_trials(deepcopy=False)
                         running = _running(trials)
                 n_done = counted(trials)
                 if n_done >= budget or (should_stop is not None and should_stop(study)):
                     break
                 if n_done + running < budget:
-                    trial = study.ask(dists)
-                    if beats:
+                    with warnings.catch_warnings():  # we beat ourselves, in ask-and-tell (not Study.optimize)
+                        warnings.filterwarnings("ignore", message="Heartbeat of storage is supposed")
+                        trial = study.ask(dists)
+                    if rdb:
                         storage.record_heartbeat(trial._trial_id)
-                    trial.set_user_attr("worker", me)
-                elif not beats:
-                    break
+                    claim(storage, trial._trial_id, me, seed)
             if trial is None:  # the rest of the budget is running elsewhere: wait for it (or for it to go stale)
                 time.sleep(min(1.0, heartbeat_s / 2))
                 continue
-            with (heartbeat(storage, trial._trial_id, heartbeat_s) if beats else contextlib.nullcontext()):
+            with heartbeat(storage, trial._trial_id, heartbeat_s, rdb=rdb):
                 done += run_trial(study, problem, trial, quiet=quiet, budget=budget)
     finally:
         lock.close()
@@ -382,10 +389,12 @@ def _worker_entry(args) -> int:
 def run_study(problem: Problem, method: MethodSpec, *, storage_url: str, study_name: str, budget: int, seed: int,
               jobs: int = 1, lock_path: str | None = None, quiet: bool = False,
               heartbeat_s: int = DEFAULT_HEARTBEAT_S) -> optuna.Study:
-    """Run (or resume) a study to exactly ``budget`` finished trials with ``jobs`` local processes."""
+    """Run (or resume) a study to exactly ``budget`` finished trials with ``jobs`` local processes; each joins
+    the study and takes its own seed (:func:`join_study`)."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    args = [(storage_url, study_name, problem, method, budget, derived_seed(seed, j), lock_path, quiet, heartbeat_s)
-            for j in range(jobs)]
+    lock_path = lock_path or lock_file(storage_url, study_name)
+    args = [(storage_url, study_name, problem, method, budget, seed, lock_path, quiet, heartbeat_s)
+            for _ in range(jobs)]
     if jobs == 1:
         _worker(*args[0])
     else:
@@ -395,21 +404,37 @@ def run_study(problem: Problem, method: MethodSpec, *, storage_url: str, study_n
     return optuna.load_study(study_name=study_name, storage=open_storage(storage_url, heartbeat_s=heartbeat_s))
 
 
-WORKER_SEED_OFFSET = 1000  # worker k of ``flipflow worker`` uses derived_seed(seed, 1000 + k)
+JOIN_ATTR = "join:"  # study user attribute ``join:0003`` records the process that joined fourth
 
 
-def join_index(storage_url: str, study_name: str, lock_path: str | None = None) -> int:
-    """A number unique to this worker among those that joined the study (0, 1, 2, …), taken under the lock."""
+def join_study(storage_url: str, study_name: str, study_seed: int, lock_path: str | None = None, *,
+               role: str = "run") -> tuple[int, int]:
+    """Join a study: take the next join number ``k`` (0, 1, 2, … over every process that ever joined it: runs,
+    ``--jobs`` workers, resumes, ``flipflow worker``) under the ask lock, derive this process's seed
+    ``derived_seed(study_seed, k)`` and record both (study attribute ``join:000k``). The first process of a
+    study uses the study seed itself, so a single uninterrupted run is reproducible; a resume does not repeat
+    the designs of the first run. Returns ``(k, seed)``."""
     storage = open_storage(storage_url)
     study = optuna.load_study(study_name=study_name, storage=storage)
-    lock = ask_lock(storage_url, study_name, lock_path)
+    lock = ask_lock(storage_url, study_name, lock_path or lock_file(storage_url, study_name))
     try:
         with lock:
             k = int(study.user_attrs.get("workers_joined", 0))
             study.set_user_attr("workers_joined", k + 1)
+            seed = derived_seed(study_seed, k)
+            study.set_user_attr(f"{JOIN_ATTR}{k:04d}", {
+                "seed": seed, "worker": worker_id(), "role": role,
+                "utc": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")})
     finally:
         lock.close()
-    return k
+    return k, seed
+
+
+def joins(study) -> list[dict]:
+    """Every process that joined the study, in join order: ``{"k", "seed", "worker", "role", "utc"}``."""
+    attrs = study.user_attrs
+    return [{"k": int(key.removeprefix(JOIN_ATTR)), **attrs[key]}
+            for key in sorted(a for a in attrs if a.startswith(JOIN_ATTR))]
 
 
 def run_worker(problem: Problem, method: MethodSpec, *, storage_url: str, study_name: str, budget: int, seed: int,
@@ -417,12 +442,9 @@ def run_worker(problem: Problem, method: MethodSpec, *, storage_url: str, study_
     """One worker of a shared study (``flipflow worker``): joins, takes its own derived seed, and runs until
     the study holds exactly ``budget`` finished trials. Returns the trials this worker evaluated."""
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    k = join_index(storage_url, study_name, lock_path)
-    wseed = derived_seed(seed, WORKER_SEED_OFFSET + k)
-    if not quiet:
-        print(f"worker {worker_id()} joined study {study_name!r} as #{k} (seed {wseed})", file=sys.stderr, flush=True)
-    return _worker(storage_url, study_name, problem, method, budget, wseed, lock_path, quiet, heartbeat_s)
+    return _worker(storage_url, study_name, problem, method, budget, seed, lock_path, quiet, heartbeat_s, "worker")
 
 
-__all__ = ["METHODS", "MethodSpec", "counted", "derived_seed", "fail_stale", "grid_space", "make_sampler",
-           "ask_lock", "lock_file", "open_storage", "run_study", "run_trial", "run_worker", "uses_heartbeat"]
+__all__ = ["METHODS", "MethodSpec", "StorageDamaged", "ask_lock", "counted", "derived_seed", "fail_stale",
+           "grid_space", "join_study", "joins", "lock_file", "make_sampler", "open_storage", "run_study", "run_trial",
+           "run_worker", "uses_heartbeat"]

@@ -8,6 +8,7 @@ input (config or usage). Errors are one line on stderr; ``--debug`` shows the tr
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import traceback
 from pathlib import Path
@@ -15,13 +16,24 @@ from pathlib import Path
 from flipflow_opt import __version__
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.optimise.distributed import redact_url
-from flipflow_opt.study.config import ConfigError, load_config, study_kinds
+from flipflow_opt.optimise.storage_check import StorageDamaged
+from flipflow_opt.study.config import MAX_TRIALS, ConfigError, check_study_name, load_config, study_kinds
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def _study_name(args, cfg) -> str:
-    return args.name or cfg.study.name or Path(args.config).stem
+    """The study name: ``--name``, else ``study.name``, else the config file's stem; one path component."""
+    if args.name is not None:
+        return check_study_name(args.name, "--name")
+    if cfg.study.name:
+        return cfg.study.name
+    return check_study_name(Path(args.config).stem, f"{args.config}: the file's stem as study name (give --name)")
+
+
+def _check_n_trials(n: int | None) -> None:
+    if n is not None and not 1 <= n <= MAX_TRIALS:
+        raise ParameterError("--n-trials", n, f"an integer in [1, {MAX_TRIALS}] (the bounds of method.n_trials)")
 
 
 def cmd_validate(args) -> int:
@@ -41,8 +53,7 @@ def cmd_run(args) -> int:
     out_dir = Path(args.out) / _study_name(args, cfg)
     if args.jobs < 1:
         raise ParameterError("--jobs", args.jobs, ">= 1")
-    if args.n_trials is not None and args.n_trials < 1:
-        raise ParameterError("--n-trials", args.n_trials, ">= 1")
+    _check_n_trials(args.n_trials)
     extra = {}
     if cfg.study.kind == "optimise":
         extra["options"] = RunOptions(storage=args.storage, n_trials=args.n_trials, jobs=args.jobs,
@@ -67,8 +78,7 @@ def cmd_worker(args) -> int:
     cfg = load_config(args.config)
     if cfg.study.kind != "optimise":
         raise ConfigError(f"{args.config}: study.kind: a worker runs optimisation studies only (got {cfg.study.kind!r})")
-    if args.n_trials is not None and args.n_trials < 1:
-        raise ParameterError("--n-trials", args.n_trials, ">= 1")
+    _check_n_trials(args.n_trials)
     if args.heartbeat < 1:
         raise ParameterError("--heartbeat", args.heartbeat, ">= 1 second")
     run_worker_study(cfg, _study_name(args, cfg), args.storage, n_trials=args.n_trials, quiet=args.quiet,
@@ -80,6 +90,7 @@ def cmd_report(args) -> int:
     """Rebuild an optimisation study's outputs from its storage."""
     from flipflow_opt.study.optimise_study import rebuild_report
 
+    check_study_name(args.name, "NAME")
     path = rebuild_report(args.name, out=args.out, storage=args.storage, quiet=args.quiet)
     if not args.quiet:
         print(f"outputs rebuilt in {path}", file=sys.stderr)
@@ -139,9 +150,10 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse already printed its message
         return EXIT_BAD_INPUT if exc.code not in (0, None) else EXIT_OK
+    handler = _log_handler()
     try:
         return args.func(args)
-    except (ConfigError, ParameterError) as err:
+    except (ConfigError, ParameterError, StorageDamaged) as err:
         if args.debug:
             traceback.print_exc()
         print(f"flipflow: error: {redact_url(err)}", file=sys.stderr)
@@ -155,6 +167,20 @@ def main(argv=None) -> int:
         first = str(err).strip().splitlines()[0] if str(err).strip() else ""
         print(f"flipflow: failed: {type(err).__name__}: {redact_url(first)}", file=sys.stderr)
         return EXIT_FAILED
+    finally:
+        logging.getLogger("flipflow_opt").removeHandler(handler)
+
+
+def _log_handler() -> logging.Handler:
+    """Show the library's warnings (a repaired journal, a dropped result) on stderr for this command."""
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setLevel(logging.WARNING)
+    handler.setFormatter(logging.Formatter("flipflow: warning: %(message)s"))
+    lib = logging.getLogger("flipflow_opt")
+    lib.addHandler(handler)
+    if lib.level == logging.NOTSET or lib.level > logging.WARNING:
+        lib.setLevel(logging.WARNING)
+    return handler
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
@@ -26,6 +27,22 @@ class ConfigError(ValueError):
     """A study configuration that cannot be used; the message names the key path."""
 
 
+#: a study name is one path component: letters, digits, ``_ . -``, not starting with ``.`` or ``-`` (so never
+#: ``.`` or ``..``, never a hidden folder, never a separator): everything a study writes stays under ``--out``
+STUDY_NAME_PATTERN = r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$"
+STUDY_NAME_MAX = 100
+MAX_TRIALS = 1_000_000  # the largest trial budget (method.n_trials, --n-trials)
+
+
+def check_study_name(name: str, key: str = "study.name") -> str:
+    """``name`` if it is a valid study name (one path component, :data:`STUDY_NAME_PATTERN`), else a
+    :class:`ConfigError` naming ``key``."""
+    if not isinstance(name, str) or len(name) > STUDY_NAME_MAX or not re.fullmatch(STUDY_NAME_PATTERN, name):
+        raise config_error(key, name, f"a single path component of at most {STUDY_NAME_MAX} characters: letters, "
+                           "digits, '_', '.', '-', not starting with '.' or '-' (no '/', no '..')")
+    return name
+
+
 class ConfigModel(BaseModel):
     """Base of every config table: unknown keys are errors, types are strict, values frozen."""
 
@@ -36,7 +53,7 @@ class StudySection(ConfigModel):
     """``[study]``: what to run."""
 
     kind: str
-    name: str | None = Field(default=None, pattern=r"^[A-Za-z0-9_.-]+$")
+    name: str | None = Field(default=None, pattern=STUDY_NAME_PATTERN, max_length=STUDY_NAME_MAX)
     description: str = ""
     seed: int = Field(default=0, ge=0)
 
@@ -271,6 +288,8 @@ def parse_config(data: dict, source: str = "<config>") -> StudyConfig:
 def load_config(path: str | Path) -> StudyConfig:
     """Read a TOML study file and validate it; raises :class:`ConfigError` with the key path."""
     p = Path(path)
+    if p.is_dir():
+        raise ConfigError(f"{p}: is a directory, not a config file (give a TOML file, e.g. studies/quickstart.toml)")
     if not p.is_file():
         raise ConfigError(f"{p}: no such config file")
     try:

@@ -20,8 +20,9 @@ from flipflow_opt.optimise.robustness import (
     regression_sweep_designs,
     single_drift_designs,
 )
-from flipflow_opt.optimise.runner import WORKER_SEED_OFFSET, derived_seed, sampler_settings
+from flipflow_opt.optimise.runner import joins, sampler_settings
 from flipflow_opt.pipeline import evaluate_many
+from flipflow_opt.pipeline.version import MODEL_VERSION, stored_model_version
 from flipflow_opt.study import plots
 from flipflow_opt.study.output import write_json
 from flipflow_opt.study.plots import markdown_table
@@ -42,11 +43,12 @@ def trials_table(cfg, study) -> pd.DataFrame:
         for i, lab in enumerate(labels):
             row[f"constraint[{lab}]"] = cons[i] if cons else None
         row["feasible"] = bool(t.state == TrialState.COMPLETE and cons is not None and all(c <= 0 for c in cons))
-        row["reason"] = ("stale: left running by a killed process" if t.user_attrs.get("stale")
-                         else t.user_attrs.get("fail_reason", ""))
+        row["reason"] = (f"stale: {t.user_attrs.get('stale_reason', 'left running by a killed process')}"
+                         if t.user_attrs.get("stale") else t.user_attrs.get("fail_reason", ""))
         row["duration_s"] = t.user_attrs.get("duration_s")
         row["code_version"] = t.user_attrs.get("code_version")
         row["worker"] = t.user_attrs.get("worker", "")
+        row["seed"] = t.user_attrs.get("seed")
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -108,12 +110,16 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
         _figures(stage, cfg, df, pareto, paper_rec, xm, ym)
         _report(stage, cfg, study, df, best, pareto, paper_rec, list(zip(drift_labels, drift_recs)), storage_url,
                 regressions)
-        joined = int(study.user_attrs.get("workers_joined", 0))
-        seeds = {"study": cfg.study.seed, "jobs": [derived_seed(cfg.study.seed, j) for j in range(4)],
-                 "workers": [derived_seed(cfg.study.seed, WORKER_SEED_OFFSET + k) for k in range(joined)],
+        seeds = {"study": cfg.study.seed,
+                 "rule": "the process that joins the study k-th (k = 0, 1, ...) uses derived_seed(study, k); "
+                         "k = 0 is the study seed itself",
+                 "joins": joins(study),
                  "trial_workers": sorted({str(t.user_attrs.get("worker", "")) for t in study.trials} - {""})}
         write_json(stage / "provenance.json", provenance(cfg, config_path, seeds=seeds,
                                                          extra={"problem_hash": cfg.problem_hash(),
+                                                                "model_version": {
+                                                                    "study": stored_model_version(study.user_attrs),
+                                                                    "installed": MODEL_VERSION},
                                                                 "storage": redact_url(storage_url),
                                                                 "sampler": sampler_settings(cfg.method_spec())}))
         for p in stage.iterdir():
@@ -230,7 +236,12 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
              "", "Objectives: " + ", ".join(f"{o.direction} `{o.metric}`" for o in cfg.objectives) + ". Constraints: "
              + (", ".join(f"`{lab}`" for lab in problem.constraint_labels()) or "none") + ".", "",
              f"Method `{cfg.method.name}`, seed {cfg.study.seed}, {len(df)} trials in storage ({n_fail} failed, of which "
-             f"{n_stale} stale), problem hash `{cfg.problem_hash()[:12]}`, storage `{redact_url(storage_url)}`.", ""]
+             f"{n_stale} stale), problem hash `{cfg.problem_hash()[:12]}`, storage `{redact_url(storage_url)}`, "
+             f"model version {stored_model_version(study.user_attrs)}.", ""]
+    if stored_model_version(study.user_attrs) != MODEL_VERSION:
+        lines += [f"**Model version:** the trials were evaluated by model version "
+                  f"{stored_model_version(study.user_attrs)}; the installed model is version {MODEL_VERSION}, which "
+                  "computed this report's comparison rows (the paper design, the drift corners and sweeps).", ""]
     if best is None:
         lines += ["## Result", "", "**No feasible design was found.** Widen the variable ranges, relax the constraints "
                   "or raise the budget (`--n-trials`).", ""]

@@ -26,19 +26,21 @@ from flipflow_opt.optimise.distributed import redact_config, redact_url
 from flipflow_opt.optimise.prescreen import automatic_prescreen
 from flipflow_opt.optimise.problem import DEFAULT_TIES, PROBLEM_METRICS, resolve
 from flipflow_opt.optimise.robustness import Robustness, drifted_design
+from flipflow_opt.optimise.liveness import fail_stale_trials
 from flipflow_opt.optimise.runner import (
     DEFAULT_HEARTBEAT_S,
     ask_lock,
     counted,
-    fail_stale,
     lock_file,
     open_storage,
     run_study,
     run_worker,
     uses_heartbeat,
 )
+from flipflow_opt.pipeline.version import MODEL_VERSION, stored_model_version
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
 from flipflow_opt.study.config import (
+    MAX_TRIALS,
     ConfigError,
     ConfigModel,
     StudyConfig,
@@ -94,7 +96,7 @@ class MethodSection(ConfigModel):
     """``[method]``: search method and trial budget."""
 
     name: Literal["tpe", "nsga2", "random", "grid", "surrogate"] = "tpe"
-    n_trials: int = Field(default=40, ge=1, le=1_000_000)
+    n_trials: int = Field(default=40, ge=1, le=MAX_TRIALS)
     n_startup_trials: int = Field(default=10, ge=1, le=10_000)
     population_size: int = Field(default=20, ge=2, le=10_000)
     grid_points: int = Field(default=7, ge=2, le=1000)
@@ -254,13 +256,24 @@ def open_or_create(cfg: OptimiseStudyConfig, out_dir: Path, name: str, opts: Run
     optuna.logging.set_verbosity(optuna.logging.WARNING)  # progress is ours; Optuna's INFO lines are noise
     url = opts.storage or cfg.storage.url or default_storage(out_dir)
     storage = open_storage(url, heartbeat_s=opts.heartbeat_s)
-    lock = ask_lock(url, name, lock_file(url, name, None))  # no-op for a journal file (one local process)
+    lock = ask_lock(url, name, lock_file(url, name))
     try:
         with lock:
             storage = _open_or_create_locked(cfg, out_dir, name, opts, url, storage)
     finally:
         lock.close()
     return url, optuna.load_study(study_name=name, storage=storage)
+
+
+def fail_stale_at_open(study, url: str, name: str, heartbeat_s: int) -> list[tuple[int, str]]:
+    """Fail, under the study's lock, the running trials whose process is gone or whose heartbeat is stale
+    (a live concurrent run's trials are left alone); returns ``(number, reason)`` of each."""
+    lock = ask_lock(url, name, lock_file(url, name))
+    try:
+        with lock:
+            return fail_stale_trials(study, heartbeat_s=heartbeat_s, rdb=uses_heartbeat(url))
+    finally:
+        lock.close()
 
 
 def effective_heartbeat(study, opts: RunOptions, quiet: bool) -> int:
@@ -279,11 +292,19 @@ def _open_or_create_locked(cfg, out_dir: Path, name: str, opts: RunOptions, url:
     h = cfg.problem_hash()
     if name in _study_names(storage):
         old = optuna.load_study(study_name=name, storage=storage)
-        if old.user_attrs.get("problem_hash") != h:
+        old_version = stored_model_version(old.user_attrs)
+        if old.user_attrs.get("problem_hash") != h or old_version != MODEL_VERSION:
             if not opts.force_new:
-                raise ConfigError(f"the stored study {name!r} ({redact_url(url)}) was made by a different problem "
-                                  f"(hash {str(old.user_attrs.get('problem_hash'))[:12]} vs {h[:12]}); it is left "
-                                  "untouched: run with another --name, or --force-new to keep it under a suffixed name")
+                if old.user_attrs.get("problem_hash") != h:
+                    raise ConfigError(
+                        f"the stored study {name!r} ({redact_url(url)}) was made by a different problem (hash "
+                        f"{str(old.user_attrs.get('problem_hash'))[:12]} vs {h[:12]}); it is left untouched: run "
+                        "with another --name, or --force-new to keep it under a suffixed name")
+                raise ConfigError(
+                    f"the stored study {name!r} ({redact_url(url)}) was made by model version {old_version}, this is "
+                    f"model version {MODEL_VERSION}: resuming would mix the results of two models; it is left "
+                    "untouched (flipflow report still reads it): run with another --name, or --force-new to keep it "
+                    "under a suffixed name")
             stamp = _dt.datetime.now().strftime("%Y%m%dT%H%M%S")
             if url == default_storage(out_dir):
                 moved = out_dir.parent / f"{out_dir.name}.old-{stamp}"
@@ -296,9 +317,9 @@ def _open_or_create_locked(cfg, out_dir: Path, name: str, opts: RunOptions, url:
     if name not in _study_names(storage):
         study = optuna.create_study(study_name=name, storage=storage, directions=cfg.build_problem().directions)
         study.set_user_attr("problem_hash", h)
+        study.set_user_attr("model_version", MODEL_VERSION)
         study.set_user_attr("config", redacted_config(cfg))
-        if uses_heartbeat(url):
-            study.set_user_attr("heartbeat_s", int(opts.heartbeat_s))
+        study.set_user_attr("heartbeat_s", int(opts.heartbeat_s))
         study.set_user_attr("created_utc", _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
     return storage
 
@@ -329,15 +350,17 @@ def run_optimise_study(cfg: OptimiseStudyConfig, out_dir: Path, *, config_path: 
     prog = Progress(total=3, quiet=quiet)
     url, study = open_or_create(cfg, out_dir, name, opts)
     out_dir.mkdir(parents=True, exist_ok=True)
-    stale = 0 if uses_heartbeat(url) else fail_stale(study)  # an RDB's stale trials go by heartbeat
+    heartbeat_s = effective_heartbeat(study, opts, quiet)
+    stale = fail_stale_at_open(study, url, name, heartbeat_s)
     budget = study_budget(cfg, opts)
     have = counted(study.get_trials(deepcopy=False))
-    prog.step(f"study {name!r}: {have} of {budget} trials finished" + (f", {stale} stale trial(s) failed" if stale else "")
+    prog.step(f"study {name!r}: {have} of {budget} trials finished" + (f", {len(stale)} stale trial(s) failed" if stale else "")
               + f"; method {cfg.method.name}, {opts.jobs} process(es)")
-    lock = lock_file(url, name, out_dir / ".ask.lock")
+    for number, reason in stale:
+        prog.note(f"trial {number}: failed as stale ({reason})")
     study = run_study(cfg.build_problem(), cfg.method_spec(), storage_url=url, study_name=name, budget=budget,
-                      seed=cfg.study.seed, jobs=opts.jobs, lock_path=lock, quiet=quiet,
-                      heartbeat_s=effective_heartbeat(study, opts, quiet))
+                      seed=cfg.study.seed, jobs=opts.jobs, lock_path=lock_file(url, name), quiet=quiet,
+                      heartbeat_s=heartbeat_s)
     prog.step("writing tables, figures and report")
     feasible = write_outputs(cfg, study, out_dir, config_path=config_path, storage_url=url, quiet=quiet)
     prog.step(f"done: {counted(study.get_trials(deepcopy=False))} trials, "
@@ -364,7 +387,7 @@ def run_worker_study(cfg: OptimiseStudyConfig, name: str, storage: str, *, n_tri
         print(f"study {name!r} on {redact_url(url)}: {counted(study.get_trials(deepcopy=False))} of {budget} "
               f"trials finished; method {cfg.method.name}", file=sys.stderr, flush=True)
     n = run_worker(cfg.build_problem(), cfg.method_spec(), storage_url=url, study_name=name, budget=budget,
-                   seed=cfg.study.seed, lock_path=lock_file(url, name, None), quiet=quiet, heartbeat_s=heartbeat_s)
+                   seed=cfg.study.seed, lock_path=lock_file(url, name), quiet=quiet, heartbeat_s=heartbeat_s)
     if not quiet:
         final = counted(optuna.load_study(study_name=name, storage=open_storage(url)).get_trials(deepcopy=False))
         print(f"worker done: {n} trial(s) evaluated here; study holds {final} of {budget}. Outputs: "

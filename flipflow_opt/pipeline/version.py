@@ -1,0 +1,29 @@
+"""The version of the model behind :func:`flipflow_opt.pipeline.evaluate`'s numbers.
+
+Every stored optimisation study records the model version that produced its metrics (study attribute
+``model_version``), and a study made by another version is not resumed: its front would mix two models.
+**Bump** :data:`MODEL_VERSION` in the same commit as any change that moves ``evaluate``'s numbers for the
+same design (physics, discretisation defaults, solver settings, filters, metric definitions); say in the
+commit which numbers moved. ``tests/test_model_version.py`` holds a small fingerprint of ``evaluate`` on a
+cheap design per version, so that a change of the numbers without a bump fails a test named after this rule.
+
+History:
+
+* 1 — the one-way pipeline of the first round (discrete-elastica panel, horizontal clamps, periodicity
+  checked over one and two periods). Studies stored before model versions existed were made by it.
+"""
+
+from __future__ import annotations
+
+MODEL_VERSION = 1
+
+#: the version of a stored study that predates the ``model_version`` attribute
+UNVERSIONED = 1
+
+
+def stored_model_version(study_user_attrs: dict) -> int:
+    """The model version recorded by a stored study (:data:`UNVERSIONED` if it predates the attribute)."""
+    return int(study_user_attrs.get("model_version", UNVERSIONED))
+
+
+__all__ = ["MODEL_VERSION", "UNVERSIONED", "stored_model_version"]
