@@ -7,6 +7,17 @@
 * :func:`sobol_indices` — first-order and total Sobol' indices by the Saltelli (2010) sampling scheme
   with bootstrap confidence half-widths.
 
+How :func:`sobol_indices` uses :func:`scipy.stats.sobol_indices`: this module draws the sample (a
+scrambled Sobol' net seeded by ``seed``) and calls ``func`` once on all its rows; scipy estimates the
+indices from those outputs (its ``func`` dict form, ``method="saltelli_2010"``). scipy's own sampling is
+not used because it calls ``func`` three times and draws a sample of its own, and scipy's
+``SobolResult.bootstrap()`` is not used because it takes no seed (it draws from NumPy's global random
+state, so ``seed`` could not make the intervals reproducible) and its BCa interval needs a jackknife of
+``n`` extra estimates. The bootstrap therefore stays here: seeded row resamples whose indices scipy
+estimates, a batch of them in one call (each resample is one "output" to scipy), and a normal
+half-width from their standard deviation, as :class:`SobolResult` promises. scipy accepts only a
+power-of-two ``n``; for any other ``n`` the same arithmetic is done here (:func:`_indices_any_n`).
+
 References
 ----------
 Saltelli, A., Annoni, P., Azzini, I., Campolongo, F., Ratto, M., Tarantola, S. (2010). Variance based
@@ -21,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from scipy import stats
 from scipy.stats import norm
 
 from surrogates._checks import _as_1d
@@ -159,15 +171,43 @@ class SobolResult:
         }
 
 
-def _estimators(fa: np.ndarray, fb: np.ndarray, fab: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """S1 (Saltelli 2010) and ST (Jansen) along the last-but-one axis of the sample arrays.
+def _indices(fa: np.ndarray, fb: np.ndarray, fab: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """First-order and total indices of each of ``s`` output rows, by :func:`scipy.stats.sobol_indices`.
 
-    ``fa``, ``fb`` have shape (..., n); ``fab`` has shape (..., n, d). The variance is that of the
-    pooled A and B outputs.
+    ``fa``, ``fb`` have shape (s, n), ``fab`` shape (s, n, d) (``fab[..., i] = f(A_B^(i))``); the rows
+    are independent outputs to scipy, so one call estimates the sample (s = 1) or a batch of bootstrap
+    resamples. Returns S1 and ST of shape (s, d).
+
+    scipy requires a power-of-two ``n``. Any other ``n`` (accepted here, though it unbalances the net)
+    takes :func:`_indices_any_n`, which repeats scipy's arithmetic.
     """
+    s, n = fa.shape
+    d = fab.shape[-1]
+    if n & (n - 1):
+        return _indices_any_n(fa, fb, fab)
+    if s == 1 and d == 1:  # scipy squeezes a single index to a scalar and fails; estimate a copy alongside
+        s1, st = _indices(*(np.repeat(v, 2, axis=0) for v in (fa, fb, fab)))
+        return s1[:1], st[:1]
+    res = stats.sobol_indices(func={"f_A": fa, "f_B": fb, "f_AB": np.moveaxis(fab, -1, 0)}, n=n,
+                              method="saltelli_2010")
+    return np.reshape(res.first_order, (s, d)), np.reshape(res.total_order, (s, d))
+
+
+def _indices_any_n(fa: np.ndarray, fb: np.ndarray, fab: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_indices` for an ``n`` that is not a power of two, which ``scipy.stats.sobol_indices`` refuses.
+
+    The same steps as scipy's ``method="saltelli_2010"``: centre by the mean of the pooled A and B
+    outputs, S1 by Saltelli 2010 Table 2 (b), ST by Table 2 (f) (Jansen 1999), both over the variance
+    of the pooled outputs; a zero variance gives indices of 0.
+    """
+    mean = np.mean(np.concatenate([fa, fb], axis=-1), axis=-1, keepdims=True)
+    fa, fb, fab = fa - mean, fb - mean, fab - mean[..., None]
     var = np.var(np.concatenate([fa, fb], axis=-1), axis=-1)[..., None]
-    s1 = np.mean(fb[..., None] * (fab - fa[..., None]), axis=-2) / var
-    st = 0.5 * np.mean((fa[..., None] - fab) ** 2, axis=-2) / var
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s1 = np.mean(fb[..., None] * (fab - fa[..., None]), axis=-2) / var
+        st = 0.5 * np.mean((fa[..., None] - fab) ** 2, axis=-2) / var
+    s1[~np.isfinite(s1)] = 0.0
+    st[~np.isfinite(st)] = 0.0
     return s1, st
 
 
@@ -175,7 +215,9 @@ def _evaluate(func, x: np.ndarray, what: str) -> np.ndarray:
     out = np.asarray(func(x), dtype=float)
     m = x.shape[0]
     if out.shape not in ((m,), (m, 1)):
-        raise SurrogateError(f"func({what}) returned shape {out.shape}: must return ({m},) for a ({m}, {x.shape[1]}) input")
+        raise SurrogateError(
+            f"func({what}) returned shape {out.shape}: must return ({m},) for a ({m}, {x.shape[1]}) input"
+        )
     out = out.reshape(m)
     if not np.all(np.isfinite(out)):
         raise SurrogateError(f"func({what}) returned non-finite values")
@@ -189,14 +231,15 @@ def sobol_indices(func, bounds, n, seed, n_bootstrap=200, conf=0.95) -> SobolRes
     the base matrices ``A`` (first ``d`` columns) and ``B`` (last ``d``); ``A_B^(i)`` is ``A`` with
     column ``i`` from ``B``. ``func`` is called once on the stacked ``n·(d + 2)`` rows.
 
-    Estimators, with ``V`` the variance of the pooled ``f(A)``, ``f(B)`` outputs:
+    Estimators (:func:`scipy.stats.sobol_indices`, ``method="saltelli_2010"``), with the outputs
+    centred by the mean of the pooled ``f(A)``, ``f(B)`` and ``V`` their variance:
 
     * ``S1_i = mean(f(B)·(f(A_B^(i)) − f(A)))/V`` — Saltelli 2010, Table 2 (b);
     * ``ST_i = mean((f(A) − f(A_B^(i)))²)/(2V)`` — Jansen 1999 (Saltelli 2010, Table 2 (f)).
 
     Confidence: the ``n`` rows (of ``A``, ``B`` and every ``A_B^(i)`` together) are resampled with
-    replacement ``n_bootstrap`` times; the half-width is ``z_{(1+conf)/2}`` times the bootstrap
-    standard deviation (normal interval).
+    replacement ``n_bootstrap`` times and the indices re-estimated on each resample; the half-width
+    is ``z_{(1+conf)/2}`` times the bootstrap standard deviation (normal interval).
 
     Parameters
     ----------
@@ -205,7 +248,8 @@ def sobol_indices(func, bounds, n, seed, n_bootstrap=200, conf=0.95) -> SobolRes
     bounds : sequence of (low, high) or dict name -> (low, high)
         The input box (uniform distribution on it); dict keys name the variables.
     n : int
-        Base sample size, >= 2; powers of two keep the Sobol' net balanced.
+        Base sample size, >= 2; powers of two keep the Sobol' net balanced (and are what
+        :func:`scipy.stats.sobol_indices` accepts; other ``n`` use the same estimator re-typed).
     seed : int
         Seeds the scrambling and (through an independent spawned stream) the bootstrap.
     n_bootstrap : int, optional
@@ -245,13 +289,13 @@ def sobol_indices(func, bounds, n, seed, n_bootstrap=200, conf=0.95) -> SobolRes
     if np.var(np.concatenate([fa, fb])) == 0.0:
         raise SurrogateError("func is constant on the sample: the Sobol' indices are undefined")
 
-    s1, st = _estimators(fa, fb, fab)
+    (s1,), (st,) = _indices(fa[None], fb[None], fab[None])
     rng = np.random.default_rng(boot_seed)
     chunk = max(1, int(4_000_000 // (n * (d + 2))))
     s1_boot, st_boot = [], []
     for start in range(0, n_bootstrap, chunk):
         idx = rng.integers(0, n, size=(min(chunk, n_bootstrap - start), n))
-        s1_b, st_b = _estimators(fa[idx], fb[idx], fab[idx])
+        s1_b, st_b = _indices(fa[idx], fb[idx], fab[idx])
         s1_boot.append(s1_b)
         st_boot.append(st_b)
     z = norm.ppf(0.5 + conf / 2.0)
@@ -263,4 +307,5 @@ def sobol_indices(func, bounds, n, seed, n_bootstrap=200, conf=0.95) -> SobolRes
         v.setflags(write=False)
         return v
 
-    return SobolResult(names, frozen(s1), frozen(st), frozen(s1_conf), frozen(st_conf), n * (d + 2), float(conf))
+    return SobolResult(names, frozen(s1), frozen(st), frozen(s1_conf), frozen(st_conf), n * (d + 2),
+                       float(conf))

@@ -34,7 +34,6 @@ from surrogates.regression import (
     select_model,
 )
 
-
 # ------------------------------------------------------------------------------ re-typed model forms
 
 

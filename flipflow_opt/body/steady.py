@@ -78,18 +78,6 @@ class SteadyResponse:
         a, b = self._pair(direction)
         return np.degrees(np.abs(np.angle(b / a)))
 
-    @property
-    def omega_rad_s(self) -> np.ndarray:
-        """Angular frequency [rad/s]."""
-        return 2.0 * np.pi * self.freq_hz
-
-    def acceleration_amplitude_g(self, frame: int, direction: str = "x") -> np.ndarray:
-        """Acceleration amplitude ``ω²|X|`` [g] of frame 1 (fixed) or 2 (floating)."""
-        pair = self._pair(direction)
-        if frame not in (1, 2):
-            raise ParameterError("frame", frame, "1 (fixed) or 2 (floating)")
-        return self.omega_rad_s**2 * np.abs(pair[frame - 1]) / G0
-
     # names as in the issue text, for the x direction
     @property
     def relative_displacement_x(self):
@@ -115,7 +103,8 @@ def steady_response(body: ScreenBody, freq_hz, exciter: Exciter) -> SteadyRespon
     """
     f = np.asarray(freq_hz, dtype=float)
     if not np.all(np.isfinite(f)) or np.any(f <= 0):
-        raise ParameterError("freq_hz", freq_hz if f.size < 5 else f"array with min {np.nanmin(f)}", "finite and > 0 [Hz]")
+        shown = freq_hz if f.size < 5 else f"array with min {np.nanmin(f)}"
+        raise ParameterError("freq_hz", shown, "finite and > 0 [Hz]")
     w = 2.0 * np.pi * f
     force = exciter.force_amplitude(f)
     out = {}
@@ -162,7 +151,7 @@ def steady_peaks_hz(body: ScreenBody, exciter: Exciter, *, quantity: str = "disp
 # ---------------------------------------------------------------------------------------------- CasADi
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def steady_casadi_function(parametrisation: str = "dampers"):
     """CasADi function of the steady one-direction response (Kelvin–Voigt springs), built once.
 
@@ -211,7 +200,7 @@ def steady_casadi_function(parametrisation: str = "dampers"):
                        [x1r, x1i, x2r, x2i, amp1, amp2, rel, phase], names, outs)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def steady_casadi_jacobian(parametrisation: str = "dampers"):
     """CasADi function giving the outputs ``amp1, amp2, rel, phase_deg`` and their Jacobian (4×4) with
     respect to ``(k1, k2, d1, d2)`` of :func:`steady_casadi_function` (same inputs)."""
