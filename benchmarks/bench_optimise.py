@@ -1,9 +1,10 @@
 """Full-model evaluations that the surrogate method, TPE, NSGA-II (the package's, with surrogate pre-screening of
-its offspring; the same without pre-screening; and Optuna's NSGA-II with its default operators) and random search need to come within 1 % of the grid optimum on the two-variable test problem (k2x,
-operating frequency, panel stress <= 500 kPa; 20 elements, 10 cycles), over 20 seeds (medians, with a bootstrap
-interval of each ratio to random search: the counts are heavy-tailed, so a handful of seeds does not determine
-them), then study throughput with --jobs 1 and --jobs 2 (journal file) and with 1, 2 and 4 ``flipflow worker``
-processes on one PostgreSQL study (when a server URL is given).
+its offspring; the same without pre-screening; and Optuna's NSGA-II with its default operators) and random search
+need to come within 1 % of the grid optimum on the two-variable test problem (k2x, operating frequency, panel
+stress <= 500 kPa; 20 elements, 10 cycles), over 20 seeds (medians, with a bootstrap interval of each ratio to
+random search: the counts are heavy-tailed, so a handful of seeds does not determine them), then study throughput
+with --jobs 1 and --jobs 2 (journal file) and with 1, 2 and 4 ``flipflow worker`` processes on one PostgreSQL
+study (when a server URL is given).
 
 Run: python benchmarks/bench_optimise.py [--seeds 1 2 ... 20] [--budget 400] [--methods tpe random ...]
          [--postgres postgresql://user:pw@127.0.0.1/db]   (a role that may create databases)
@@ -197,10 +198,12 @@ def main(argv=None) -> int:
                           f"(best {best:.3f} g in {ran} evaluations)", flush=True)
             arr = {label: np.array([c[s] if c[s] is not None else args.budget + 1 for s in args.seeds], float)
                    for label, c in counts.items()}
-            print(f"\nevaluations to the target over {len(args.seeds)} seeds (not reached = budget + 1 = {args.budget + 1}):")
+            print(f"\nevaluations to the target over {len(args.seeds)} seeds "
+                  f"(not reached = budget + 1 = {args.budget + 1}):")
             for label, a in arr.items():
                 miss = sum(c is None for c in counts[label].values())
-                print(f"{label:9s} median {np.median(a):6.1f}  quartiles {np.quantile(a, 0.25):.0f}-{np.quantile(a, 0.75):.0f}"
+                print(f"{label:9s} median {np.median(a):6.1f}  "
+                      f"quartiles {np.quantile(a, 0.25):.0f}-{np.quantile(a, 0.75):.0f}"
                       f"  not reached {miss}/{a.size}", flush=True)
             for label in arr:
                 if 2 * sum(c is None for c in counts[label].values()) >= len(args.seeds):

@@ -21,7 +21,6 @@ import argparse
 import sys
 
 import numpy as np
-
 from _common import best_of, machine_info
 
 from flipflow_opt.body.params import Exciter, ScreenBody

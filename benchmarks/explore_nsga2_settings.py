@@ -1,8 +1,8 @@
-"""NSGA-II settings (operators, population, pre-screening) on a cheap stand-in of the two-variable benchmark problem: a linear interpolation of the
-panel acceleration and stress on an N x N grid of the real model (``bench_optimise.grid``), so that hundreds of
-seeds cost seconds. Prints, per setting, the median evaluations to within 1 % of the 25 x 25 grid's optimum
-(not reached = budget + 1), the quartiles and the misses. A stand-in for exploring settings, not a measurement:
-``bench_optimise.py`` measures the chosen ones on the real model.
+"""NSGA-II settings (operators, population, pre-screening) on a cheap stand-in of the two-variable benchmark problem:
+a linear interpolation of the panel acceleration and stress on an N x N grid of the real model
+(``bench_optimise.grid``), so that hundreds of seeds cost seconds. Prints, per setting, the median evaluations to
+within 1 % of the 25 x 25 grid's optimum (not reached = budget + 1), the quartiles and the misses. A stand-in for
+exploring settings, not a measurement: ``bench_optimise.py`` measures the chosen ones on the real model.
 
 Run: python benchmarks/explore_nsga2_settings.py [--grid 81] [--grid-file grid.npz] [--seeds 1000 200] [--budget 300]
          [--only SUBSTRING ...]
@@ -22,6 +22,7 @@ from bench_optimise import F_RANGE, K_RANGE, LIMIT, grid, grid_optimum
 from scipy.interpolate import RegularGridInterpolator
 
 from flipflow_opt.optimise.runner import nsga2_sampler
+
 
 def _nsga2(population, crossover=None, mutation=None, mutation_prob=None, crossover_prob=0.9):
     return lambda seed: optuna.samplers.NSGAIISampler(
@@ -94,7 +95,7 @@ def evaluations(make, seed: int, budget: int, target: float, acc, st) -> int | N
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--grid", type=int, default=81)
     ap.add_argument("--grid-file", type=Path)
     ap.add_argument("--seeds", type=int, nargs=2, default=[1000, 200], metavar=("FIRST", "COUNT"))
@@ -106,7 +107,8 @@ def main(argv=None) -> int:
     target = grid_optimum()
     acc, st = stand_in(args.grid, args.grid_file)
     seeds = range(args.seeds[0], args.seeds[0] + args.seeds[1])
-    print(f"stand-in: {args.grid} x {args.grid} grid, target {0.99 * target:.3f} g, seeds {seeds.start}-{seeds.stop - 1}, "
+    print(f"stand-in: {args.grid} x {args.grid} grid, target {0.99 * target:.3f} g, "
+          f"seeds {seeds.start}-{seeds.stop - 1}, "
           f"budget {args.budget} (not reached = {args.budget + 1})")
     for name, make in settings().items():
         if args.only and not any(o in name for o in args.only):

@@ -62,9 +62,9 @@ def forces_numpy(x, y, vx, vy, prm, want_dt):
     # membrane (element e joins nodes e, e + 1)
     dx, dy = x[1:] - x[:-1], y[1:] - y[:-1]
     dvx, dvy = vx[1:] - vx[:-1], vy[1:] - vy[:-1]
-    l = np.sqrt(dx * dx + dy * dy)
-    ex, ey = dx / l, dy / l
-    ps, tang = stress_numpy(l / l0, c10, c01, int(state))
+    length = np.sqrt(dx * dx + dy * dy)
+    ex, ey = dx / length, dy / length
+    ps, tang = stress_numpy(length / l0, c10, c01, int(state))
     nf = t * (ps + E0 * tau * ((dvx * ex + dvy * ey) / l0))
     nx, ny = nf * ex, nf * ey
     hx, hy = 0.5 * p * dy, -0.5 * p * dx  # follower pressure on the upper face, normal (dy, −dx)
@@ -78,7 +78,7 @@ def forces_numpy(x, y, vx, vy, prm, want_dt):
     fx[:-1] += hx
     fy[:-1] += hy
     if want_dt:
-        b = 2.0 * np.maximum(tang * t / l0, np.abs(t * ps) / l)
+        b = 2.0 * np.maximum(tang * t / l0, np.abs(t * ps) / length)
         bnd = np.zeros(n + 1)
         bnd[1:] += b
         bnd[:-1] += b
@@ -87,7 +87,7 @@ def forces_numpy(x, y, vx, vy, prm, want_dt):
         bndc[:-1] += 2.0 * E0 * t / l0
     if D > 0.0:
         phi = np.arctan2(dy, dx)
-        phid = (ex * dvy - ey * dvx) / l
+        phid = (ex * dvy - ey * dvx) / length
         th = np.concatenate(([phi[0] - phiL], phi[1:] - phi[:-1], [phiR - phi[-1]]))
         thd = np.concatenate(([phid[0]], phid[1:] - phid[:-1], [-phid[-1]]))
         kj = np.full(n + 1, D / l0)
@@ -96,25 +96,25 @@ def forces_numpy(x, y, vx, vy, prm, want_dt):
         if want_dt:
             # interior node j: 8s on j, 4s on j ± 1; clamps: 2k/l² on the neighbouring free node
             s = np.zeros(n + 1)
-            lm = np.minimum(l[:-1], l[1:])
+            lm = np.minimum(length[:-1], length[1:])
             s[1:n] = kj[1:n] / (lm * lm)
             left = np.zeros(n + 1)  # from node j = i − 1
             left[1:] = 4.0 * s[:-1]
-            left[1] = 2.0 * kj[0] / (l[0] * l[0])
+            left[1] = 2.0 * kj[0] / (length[0] * length[0])
             right = np.zeros(n + 1)  # from node j = i + 1
             right[:-1] = 4.0 * s[1:]
-            right[n - 1] = 2.0 * kj[n] / (l[n - 1] * l[n - 1])
+            right[n - 1] = 2.0 * kj[n] / (length[n - 1] * length[n - 1])
             bnd += left
             bnd += 8.0 * s
             bnd += right
             bndc += left + 8.0 * s + right
         g = mom[:-1] - mom[1:]
-        gex, gey = g * ex / l, g * ey / l
+        gex, gey = g * ex / length, g * ey / length
         fx[1:] += gey
         fy[1:] -= gex
         fx[:-1] -= gey
         fy[:-1] += gex
-    lmin = min(1e300, float(l.min()))
+    lmin = min(1e300, float(length.min()))
     if not want_dt:
         return fx, fy, 0.0, lmin
     wmax2 = float(bnd[1:n].max())

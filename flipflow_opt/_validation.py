@@ -28,7 +28,7 @@ class ParameterError(ValueError):
         self.allowed = allowed
         super().__init__(f"{field} = {value!r} is invalid: must be {allowed}")
 
-    def prefixed(self, prefix: str) -> "ParameterError":
+    def prefixed(self, prefix: str) -> ParameterError:
         """Return the same error with ``prefix.`` in front of the field name."""
         return ParameterError(f"{prefix}.{self.field}" if prefix else self.field, self.value, self.allowed)
 

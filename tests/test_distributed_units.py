@@ -13,8 +13,9 @@ from optuna.trial import TrialState
 
 from flipflow_opt.optimise.distributed import redact_url
 from flipflow_opt.optimise.liveness import claim
-from flipflow_opt.optimise.runner import _GridSampler, counted, fail_stale, lock_file, open_storage
-from flipflow_opt.study.config import load_config
+from flipflow_opt.optimise.optuna_adapter import GridSampler as _GridSampler
+from flipflow_opt.optimise.runner import counted, fail_stale, lock_file, open_storage
+from flipflow_opt.study.config import ConfigError, load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 TWO = ROOT / "tests" / "data" / "two_variable.toml"
@@ -100,4 +101,32 @@ def test_sqlite_workers_share_one_study_to_exactly_the_budget(tmp_path):
 def test_the_problem_hash_of_a_stored_study_is_stable():
     """Studies stored by earlier versions must resume: the hash of the two-variable problem as computed at
     commit 9cd9479 (before the surrogate and robustness options existed)."""
-    assert load_config(TWO).problem_hash() == "bf103bae0d27e047f4a44f720b06b9f3615af27e45cb6b3114cbfa347c8045fd"
+    assert load_config(TWO).problem_hash(1) == "bf103bae0d27e047f4a44f720b06b9f3615af27e45cb6b3114cbfa347c8045fd"
+
+
+def test_a_study_keyed_by_hash_version_1_resumes_and_new_studies_use_the_latest(tmp_path):
+    """A study stored before hash versions (no ``problem_hash_version``, a version-1 hash) is opened by its own
+    version; a new study stores the latest; version 2 ignores the options a method does not read."""
+    from flipflow_opt.study.config import parse_config
+    from flipflow_opt.study.optimise_study import RunOptions, open_or_create
+    from flipflow_opt.study.problem_hash import PROBLEM_HASH_VERSION
+
+    cfg = load_config(TWO)
+    url = f"journal:{tmp_path / 'old' / 'study.journal'}"
+    old = optuna.create_study(study_name="old", storage=open_storage(url), directions=["maximize"])
+    old.set_user_attr("problem_hash", cfg.problem_hash(1))  # as stored by an earlier version
+    _, study = open_or_create(cfg, tmp_path / "old", "old", RunOptions(storage=url))
+    assert "problem_hash_version" not in study.user_attrs  # opened, not recreated
+    changed = parse_config({**cfg.model_dump(mode="json"), "constraints": [
+        {"metric": "panel_max_stress_pa", "upper": 400000.0}]}, "changed")
+    with pytest.raises(ConfigError, match="different problem"):
+        open_or_create(changed, tmp_path / "old", "old", RunOptions(storage=url))
+    _, new = open_or_create(cfg, tmp_path / "new", "new", RunOptions())
+    assert new.user_attrs["problem_hash_version"] == PROBLEM_HASH_VERSION == 2
+    assert new.user_attrs["problem_hash"] == cfg.problem_hash(2) != cfg.problem_hash(1)
+    data = cfg.model_dump(mode="json")
+    data["method"]["population_size"] = 7  # not read by TPE: the same problem under version 2, not under 1
+    other = parse_config(data, "other")
+    assert other.problem_hash(2) == cfg.problem_hash(2) and other.problem_hash(1) != cfg.problem_hash(1)
+    data["method"]["n_startup_trials"] = 3  # read by TPE
+    assert parse_config(data, "x").problem_hash(2) != cfg.problem_hash(2)

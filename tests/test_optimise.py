@@ -76,9 +76,10 @@ def test_prescreen_is_part_of_an_nsga2_problem_only():
     assert _config(name="nsga2", prescreen=4).problem_hash() != _config(name="nsga2", prescreen=8).problem_hash()
     # plain NSGA-II, and the other methods, hash as before the option existed: the hashes of this config by
     # version f029428, so that studies stored by it still resume (a changed default would break that too)
-    assert _config(name="nsga2", prescreen=1).problem_hash().startswith("d54d67565a67f710b538a796")
-    assert _config(name="tpe").problem_hash().startswith("bf103bae0d27e047f4a44f72")
-    assert not _config(name="nsga2").problem_hash().startswith("d54d67565a67")  # the default pre-screens
+    # (hash version 1, which keys every study stored before hash versions existed)
+    assert _config(name="nsga2", prescreen=1).problem_hash(1).startswith("d54d67565a67f710b538a796")
+    assert _config(name="tpe").problem_hash(1).startswith("bf103bae0d27e047f4a44f72")
+    assert not _config(name="nsga2").problem_hash(1).startswith("d54d67565a67")  # the default pre-screens
     assert _config(name="tpe", prescreen=4).problem_hash() == _config(name="tpe", prescreen=8).problem_hash()
     assert _config(name="nsga2", prescreen=5).method_spec().prescreen == 5
     # automatic (0): 8 for one objective, the same problem as an explicit 8; plain NSGA-II for several objectives
@@ -93,8 +94,9 @@ def test_prescreen_is_part_of_an_nsga2_problem_only():
 
 def test_method_spec_prescreen_automatic_and_bad():
     from flipflow_opt.optimise import MethodSpec
+    from flipflow_opt.optimise.optuna_adapter import child_generation
     from flipflow_opt.optimise.prescreen import PrescreenedChildGeneration
-    from flipflow_opt.optimise.runner import make_sampler
+    from flipflow_opt.optimise.samplers import make_sampler
 
     with pytest.raises(ValueError, match="method.prescreen"):
         MethodSpec("nsga2", prescreen=-1)
@@ -103,9 +105,9 @@ def test_method_spec_prescreen_automatic_and_bad():
     data["objectives"].append({"metric": "panel_max_stress_pa", "direction": "minimize"})
     two = parse_config(data, "two").build_problem()
     # the library's default (0) resolves as the config's: pre-screened for one objective, plain for several
-    strategy = make_sampler(one, MethodSpec("nsga2"), 0)._child_generation_strategy
+    strategy = child_generation(make_sampler(one, MethodSpec("nsga2"), 0))
     assert isinstance(strategy, PrescreenedChildGeneration) and strategy.n_candidates == 8
-    assert not isinstance(make_sampler(two, MethodSpec("nsga2"), 0)._child_generation_strategy,
+    assert not isinstance(child_generation(make_sampler(two, MethodSpec("nsga2"), 0)),
                           PrescreenedChildGeneration)
 
 

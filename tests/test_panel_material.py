@@ -96,9 +96,9 @@ def test_plane_strain_law_closed_form():
     """σ_i − σ_3 = 2(λ_i² − λ_3²)(C10 + C01·λ_j²), λ = (λ, 1, 1/λ), σ3 = 0, written out."""
     mat = MooneyRivlin()
     lam = LAMBDAS
-    l = (lam, np.ones_like(lam), 1 / lam)
-    s1 = 2 * (l[0] ** 2 - l[2] ** 2) * (C10 + C01 * l[1] ** 2)
-    s2 = 2 * (l[1] ** 2 - l[2] ** 2) * (C10 + C01 * l[0] ** 2)
+    stretches = (lam, np.ones_like(lam), 1 / lam)
+    s1 = 2 * (stretches[0] ** 2 - stretches[2] ** 2) * (C10 + C01 * stretches[1] ** 2)
+    s2 = 2 * (stretches[1] ** 2 - stretches[2] ** 2) * (C10 + C01 * stretches[0] ** 2)
     c1, c2 = mat.cauchy_stress(lam)
     np.testing.assert_allclose(c1, s1, rtol=1e-12, atol=1e-6)
     np.testing.assert_allclose(c2, s2, rtol=1e-12, atol=1e-6)

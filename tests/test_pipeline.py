@@ -121,7 +121,8 @@ def test_calibration_recovers_known_unknowns():
     # a region where the figures depend monotonically on the unknowns (below ~4 mm slack this panel
     # turns to a period-2 response and the map is no longer one-to-one)
     truth = {"panel.slack_m": 0.0065, "exciter.m0e": 0.03}
-    known = CHEAP.replace_path("panel.slack_m", truth["panel.slack_m"]).replace_path("exciter.m0e", truth["exciter.m0e"])
+    known = (CHEAP.replace_path("panel.slack_m", truth["panel.slack_m"])
+             .replace_path("exciter.m0e", truth["exciter.m0e"]))
     rec = evaluate(known)
     targets = {k: rec[k] for k in ("panel_max_displacement_m", "panel_max_acceleration_g", "panel_mid_stress_pa")}
     start = CHEAP.replace_path("panel.slack_m", 0.0055).replace_path("exciter.m0e", 0.027)
@@ -138,7 +139,8 @@ def test_calibration_recovers_known_unknowns():
     (dict(unknowns={"panel.slack_m": (0.001, 0.01), "panel.thickness_m": (0.002, 0.01), "exciter.m0e": (0.01, 0.1)},
           targets={"panel_max_acceleration_g": 48.4, "panel_mid_stress_pa": 1e5}), "unknowns"),
     (dict(unknowns={"panel.slack_m": None}, targets={"panel_max_acceleration_g": 48.4}), "unknowns.panel.slack_m"),
-    (dict(unknowns={"panel.slack_m": (0.01, 0.001)}, targets={"panel_max_acceleration_g": 48.4}), "unknowns.panel.slack_m"),
+    (dict(unknowns={"panel.slack_m": (0.01, 0.001)}, targets={"panel_max_acceleration_g": 48.4}),
+     "unknowns.panel.slack_m"),
     (dict(unknowns={"panel.slack_m": (0.001, 0.01)}, targets={"panel_max_speed": 2.0}), "targets.panel_max_speed"),
     (dict(unknowns={"panel.colour": (0, 1)}, targets={"panel_max_acceleration_g": 48.4}), "panel.colour"),
 ])

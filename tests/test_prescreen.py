@@ -11,8 +11,9 @@ import pytest
 from optuna.distributions import CategoricalDistribution, FloatDistribution, IntDistribution
 from optuna.trial import create_trial
 
+from flipflow_opt.optimise.optuna_adapter import child_generation
 from flipflow_opt.optimise.prescreen import PrescreenedChildGeneration, _Surrogates, additive_epsilon, nondominated
-from flipflow_opt.optimise.runner import nsga2_sampler
+from flipflow_opt.optimise.samplers import nsga2_sampler
 
 optuna.logging.set_verbosity(optuna.logging.ERROR)
 
@@ -83,7 +84,7 @@ class _Recorder:
 
 def _prescreened(seed, k, population=8):
     sampler = nsga2_sampler(population, seed, prescreen=k)
-    strategy = sampler._child_generation_strategy
+    strategy = child_generation(sampler)
     recorder = _Recorder(strategy.generate)
     strategy.generate = recorder
     return sampler, strategy, recorder

@@ -57,7 +57,8 @@ def test_metrics_on_a_manufactured_response_are_exact():
     assert m["robust_stress_rise"] == pytest.approx(1.2 * 1.2 ** 0.5 - 1.0, rel=1e-12)
     assert m["robust_min_acceleration_g"] == pytest.approx(rec["panel_max_acceleration_g"] / 1.44)
     assert len(m["robust_corners"]) == 4
-    assert {(c["xi_factor"], c["z_factor"]) for c in m["robust_corners"]} == {(0.8, 0.8), (0.8, 1.2), (1.2, 0.8), (1.2, 1.2)}
+    assert ({(c["xi_factor"], c["z_factor"]) for c in m["robust_corners"]}
+            == {(0.8, 0.8), (0.8, 1.2), (1.2, 0.8), (1.2, 1.2)})
 
 
 def test_a_failed_corner_fails_the_evaluation():
@@ -109,7 +110,8 @@ def test_the_robustness_constraint_binds_and_moves_the_optimum(tmp_path):
     assert (merged["panel_max_acceleration_g_p"] - merged["panel_max_acceleration_g_r"]).abs().max() < 1e-9
     best_p = p[p["feasible"]].sort_values("panel_max_acceleration_g").iloc[-1]
     best_r = r[r["feasible"]].sort_values("panel_max_acceleration_g").iloc[-1]
-    at_best_p = r[(r["param_k2x"] == best_p["param_k2x"]) & (r["param_operating_hz"] == best_p["param_operating_hz"])].iloc[0]
+    at_best_p = r[(r["param_k2x"] == best_p["param_k2x"])
+                  & (r["param_operating_hz"] == best_p["param_operating_hz"])].iloc[0]
     assert at_best_p["robust_acceleration_drop"] > 0.4  # the plain optimum is not robust ...
     assert best_r["robust_acceleration_drop"] <= 0.4  # ... the robust one is, and it is another design
     assert (best_r["param_k2x"], best_r["param_operating_hz"]) != (best_p["param_k2x"], best_p["param_operating_hz"])
@@ -130,7 +132,8 @@ def test_drift_regressions_recover_a_manufactured_separable_response():
     d = _design(0.1, 10.0)
     sweeps = regression_sweep_designs(d, drift=0.2, n_points=7)
     assert [round(x, 12) for x, _ in sweeps["xi_x"]][::3] == [0.08, 0.1, 0.12]
-    assert all(pd_.body.z_x == 10.0 for _, pd_ in sweeps["xi_x"]) and all(pd_.body.xi_x == 0.1 for _, pd_ in sweeps["z_x"])
+    assert (all(pd_.body.z_x == 10.0 for _, pd_ in sweeps["xi_x"])
+            and all(pd_.body.xi_x == 0.1 for _, pd_ in sweeps["z_x"]))
     recs = {k: [{"status": "ok", "panel_max_acceleration_g": f(p.body.xi_x) * g(p.body.z_x)} for _, p in pts]
             for k, pts in sweeps.items()}
     reg = drift_regressions(d, sweeps, recs, drift=0.2)

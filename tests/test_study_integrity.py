@@ -198,7 +198,8 @@ def test_a_torn_record_left_by_another_process_is_not_extended_by_the_next_appen
 
 
 def test_a_journal_damaged_inside_is_refused_with_the_offset_and_left_untouched(tmp_path, flipflow):
-    assert flipflow("run", TWO, "--out", tmp_path, "--name", "d", "--n-trials", 2, "--quiet", cwd=tmp_path).returncode == 0
+    assert flipflow("run", TWO, "--out", tmp_path, "--name", "d", "--n-trials", 2, "--quiet",
+                    cwd=tmp_path).returncode == 0
     journal = tmp_path / "d" / "study.journal"
     lines = journal.read_bytes().split(b"\n")
     offset = len(lines[0]) + len(lines[1]) + 2  # the third record
@@ -263,7 +264,8 @@ def test_n_trials_beyond_the_config_bound_and_a_directory_as_config(tmp_path, fl
 # --- model version ----------------------------------------------------------------------------------------------
 
 def test_a_study_stored_by_another_model_version_is_refused_and_still_reported(tmp_path, flipflow):
-    assert flipflow("run", TWO, "--out", tmp_path, "--name", "m", "--n-trials", 2, "--quiet", cwd=tmp_path).returncode == 0
+    assert flipflow("run", TWO, "--out", tmp_path, "--name", "m", "--n-trials", 2, "--quiet",
+                    cwd=tmp_path).returncode == 0
     journal = tmp_path / "m" / "study.journal"
     study = optuna.load_study(study_name="m", storage=open_storage(f"journal:{journal}"))
     assert study.user_attrs["model_version"] == MODEL_VERSION

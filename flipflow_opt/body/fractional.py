@@ -205,7 +205,7 @@ class FractionalSpring(_ComplexStiffnessMixin):
 
     @classmethod
     def from_static_stiffness(cls, k_static: float, C: float, beta: float,
-                              band_hz: tuple[float, float] = (0.01, 1000.0), order: int = 5) -> "FractionalSpring":
+                              band_hz: tuple[float, float] = (0.01, 1000.0), order: int = 5) -> FractionalSpring:
         """Spring whose rational form has static stiffness ``k_static`` [N/m] (e.g. Tang 2020, Table 2).
 
         ``K0 = k_static − C·ωb^β``; raises :class:`ParameterError` on ``C`` if that would be negative.

@@ -154,7 +154,7 @@ class ScreenBody:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def from_paper(cls, **overrides) -> "ScreenBody":
+    def from_paper(cls, **overrides) -> ScreenBody:
         """Table 2 of Tang 2020 (m1 = 69.257 kg, m2 = 9.686 kg, k1 = 140 000 N/m, k2 = 60 000 N/m,
         ξ = 0.03, z = 12), with the paper's x values used in y: ``k1y = k1x``, ``k2y = 2·k2x`` (sect.
         IV.A), ``xi_y = xi_x``, ``z_y = z_x`` unless given. Any field may be overridden by keyword; the
@@ -295,12 +295,12 @@ class Exciter:
             check_positive("force_n", self.force_n)
 
     @classmethod
-    def eccentric(cls, m0e: float) -> "Exciter":
+    def eccentric(cls, m0e: float) -> Exciter:
         """Eccentric exciter with moment ``m0e`` [kg·m]."""
         return cls(m0e=m0e)
 
     @classmethod
-    def constant_force(cls, force_n: float) -> "Exciter":
+    def constant_force(cls, force_n: float) -> Exciter:
         """Exciter with a frequency-independent force amplitude ``force_n`` [N]."""
         return cls(force_n=force_n)
 

@@ -147,7 +147,8 @@ def simulate_sweep(body: ScreenBody, exciter: Exciter, profile, *, duration_s: f
         the inputs (``m0e``, ``force_n``, profile, duration, sample rate).
     """
     if getattr(profile, "kind", None) not in PROFILES or not isinstance(profile, PROFILES[profile.kind]):
-        raise ParameterError("profile", profile, f"a speed profile ({', '.join(c.__name__ for c in PROFILES.values())})")
+        raise ParameterError("profile", profile,
+                             f"a speed profile ({', '.join(c.__name__ for c in PROFILES.values())})")
     if duration_s is None:
         duration_s = getattr(profile, "ramp_s", None) or 5.0 * profile.time_constant_s
     check_positive("duration_s", duration_s)
@@ -160,7 +161,8 @@ def simulate_sweep(body: ScreenBody, exciter: Exciter, profile, *, duration_s: f
     duration_s = (n_out - 1) / sample_hz
     p, n_cells = sweep_parameters(body, exciter, profile, duration_s)
     integ, _, rhs_map = sweep_model(n_cells, profile.kind, n_out, rtol, atol)
-    x0 = _steady_initial_state(body, exciter, profile, n_cells, p) if initial == "steady" else np.zeros(_N_BASE + n_cells)
+    x0 = (_steady_initial_state(body, exciter, profile, n_cells, p) if initial == "steady"
+          else np.zeros(_N_BASE + n_cells))
     sol = integ(x0=x0, p=p)
     xs = np.hstack([x0[:, None], np.asarray(sol["xf"])])
     t = np.linspace(0.0, duration_s, n_out)

@@ -67,6 +67,7 @@ class AdvisoryLock:
                                                 connect_args={"connect_timeout": 10})
         self._key = lock_key(study_name)
         self._text = sqlalchemy.text
+        self._db_error = sqlalchemy.exc.SQLAlchemyError
         self._conn = None
 
     def __enter__(self):
@@ -80,7 +81,7 @@ class AdvisoryLock:
         try:
             conn.execute(self._text("SELECT pg_advisory_unlock(:k)"), {"k": self._key})
             conn.commit()
-        except Exception:  # noqa: BLE001 - a lost connection has released the lock already
+        except self._db_error:  # a lost connection has released the lock already
             pass
         finally:
             conn.close()

@@ -29,6 +29,9 @@ from pathlib import Path
 
 from optuna.exceptions import UpdateFinishedTrialError
 from optuna.trial import TrialState
+from sqlalchemy.exc import SQLAlchemyError
+
+from flipflow_opt.optimise.optuna_adapter import stale_trial_ids, storage_of, study_id, trial_id
 
 log = logging.getLogger(__name__)
 
@@ -96,14 +99,14 @@ def stale_reason(trial, *, grace_s: float, rdb_stale: set[int] | None, now: floa
     owner = trial.user_attrs.get(OWNER_ATTR)
     if owner is None:
         if "worker" in trial.user_attrs and rdb_stale is not None:  # asked by an earlier version on an RDB
-            return "no heartbeat for 3 beats" if trial._trial_id in rdb_stale else None
+            return "no heartbeat for 3 beats" if trial_id(trial) in rdb_stale else None
         return "no owner recorded: its process died between ask and start"
     alive = owner_alive(owner)
     who = f"{owner.get('host')}:{owner.get('pid')}"
     if alive is False:
         return f"its process {who} has exited"
     if rdb_stale is not None:
-        if trial._trial_id in rdb_stale:
+        if trial_id(trial) in rdb_stale:
             return f"no heartbeat from {who} for {GRACE_BEATS} beats"
         return None
     now = time.time() if now is None else now
@@ -124,20 +127,18 @@ def fail_as_stale(storage, trial_id: int, reason: str = "stale") -> bool:
 def fail_stale_trials(study, *, heartbeat_s: float, rdb: bool) -> list[tuple[int, str]]:
     """Fail every stale running trial of ``study`` (call with the ask lock held); returns ``(number, reason)``
     of each one failed. ``rdb``: the storage has Optuna's heartbeat table (SQLite, PostgreSQL)."""
-    from flipflow_opt.optimise import optuna_adapter
-
-    storage = study._storage
+    storage = storage_of(study)
     running = study.get_trials(deepcopy=False, states=(TrialState.RUNNING,))
     if not running:
         return []
-    rdb_stale = set(optuna_adapter.stale_trial_ids(storage, study._study_id)) if rdb else None
+    rdb_stale = set(stale_trial_ids(storage, study_id(study))) if rdb else None
     out = []
     for t in running:
         reason = stale_reason(t, grace_s=GRACE_BEATS * heartbeat_s, rdb_stale=rdb_stale)
         if reason is None:
             continue
         try:
-            if fail_as_stale(storage, t._trial_id, reason):
+            if fail_as_stale(storage, trial_id(t), reason):
                 out.append((t.number, reason))
         except UpdateFinishedTrialError:  # its process finished it meanwhile
             continue
@@ -161,7 +162,7 @@ def heartbeat(storage, trial_id: int, interval_s: float, *, rdb: bool):
         while not stop.wait(interval_s):
             try:
                 beat()
-            except Exception as err:  # noqa: BLE001 - a lost beat is tolerated; the grace period covers it
+            except (SQLAlchemyError, OSError, UpdateFinishedTrialError) as err:  # the grace period covers a lost beat
                 log.debug("heartbeat of trial %s failed: %s", trial_id, err)
 
     th = threading.Thread(target=loop, name=f"heartbeat-{trial_id}", daemon=True)

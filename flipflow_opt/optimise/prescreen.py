@@ -32,10 +32,10 @@ from typing import Any
 
 import numpy as np
 from optuna.distributions import BaseDistribution, FloatDistribution
-from optuna.samplers import NSGAIISampler
 from optuna.study import StudyDirection
 from optuna.trial import FrozenTrial, TrialState
 
+from flipflow_opt.optimise.optuna_adapter import nsga2_generation
 from flipflow_opt.optimise.pareto import nondominated_mask
 from flipflow_opt.optimise.surrogate_sampler import _Box, _constraints
 from surrogates.errors import SurrogateError
@@ -129,7 +129,7 @@ class _Surrogates:
 
 
 def _generation(t: FrozenTrial) -> int:
-    return int(t.system_attrs.get(NSGAIISampler._get_generation_key(), 0))
+    return nsga2_generation(t)
 
 
 class PrescreenedChildGeneration:
@@ -137,7 +137,7 @@ class PrescreenedChildGeneration:
 
     ``generate(study, search_space, parent_population) -> params`` is Optuna's NSGA-II child generation
     (operators and their random state); this callable has the same signature and replaces it in an
-    ``optuna.samplers.NSGAIISampler`` (:func:`flipflow_opt.optimise.runner.nsga2_sampler`). A failure of the
+    ``optuna.samplers.NSGAIISampler`` (:func:`flipflow_opt.optimise.samplers.nsga2_sampler`). A failure of the
     surrogates never reaches the study: the generation falls back to the first candidate, with one warning.
     """
 
@@ -159,7 +159,8 @@ class PrescreenedChildGeneration:
             return candidates[0]
         try:
             return candidates[self.choose(study, search_space, candidates)]
-        except Exception as exc:  # noqa: BLE001 — the surrogates are an aid: NSGA-II goes on without them
+        except (SurrogateError, np.linalg.LinAlgError, ValueError, RuntimeError, FloatingPointError) as exc:
+            # the surrogates are an aid: NSGA-II goes on without them (another error is a bug and is raised)
             if not self._warned:
                 warnings.warn(f"NSGA-II pre-screening off for this generation ({type(exc).__name__}: {exc}); "
                               "the operators' first candidate is evaluated", RuntimeWarning, stacklevel=2)

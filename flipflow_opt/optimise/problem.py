@@ -13,8 +13,8 @@ import math
 from dataclasses import dataclass, field
 
 from flipflow_opt._validation import ParameterError
-from flipflow_opt.pipeline.design import Design, get_path, replace_path
 from flipflow_opt.optimise.robustness import ROBUST_METRICS, Robustness, robustness_metrics
+from flipflow_opt.pipeline.design import Design, get_path, replace_path
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS, evaluate
 
 #: Metrics an objective or constraint may name: the record's, plus the robustness metrics (with a

@@ -5,9 +5,9 @@ The drift scales the damping ratio ``xi_x`` and the damping ratio between the sp
 ``(1 ± drift)`` independently (default ±20 %); the y values ``xi_y``, ``z_y`` are scaled alike where the
 problem ties them to x (a tie to an x variable, or equal values in the base machine, as in the paper's),
 since one rubber compound ages as a whole (:meth:`Problem.drift_followers
-<flipflow_opt.optimise.problem.Problem.drift_followers>`). The response is evaluated with the full model at the four corners of that box: the
-acceleration falls monotonically with ξ and z in the paper's regressions (eqs 30–31), so the worst case
-of a monotone response over the box lies on a corner.
+<flipflow_opt.optimise.problem.Problem.drift_followers>`). The response is evaluated with the full model at
+the four corners of that box: the acceleration falls monotonically with ξ and z in the paper's regressions
+(eqs 30–31), so the worst case of a monotone response over the box lies on a corner.
 
 Metrics added to the record (usable as constraints by name):
 
@@ -124,7 +124,8 @@ def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=
         from flipflow_opt.pipeline.evaluation import evaluate
     a0, s0 = float(record["panel_max_acceleration_g"]), float(record["panel_max_stress_pa"])
     if not (a0 > 0.0 and s0 > 0.0):
-        return {"status": f"failed: robustness needs a positive nominal acceleration and stress (got {a0:g} g, {s0:g} Pa)"}
+        return {"status": "failed: robustness needs a positive nominal acceleration and stress "
+                          f"(got {a0:g} g, {s0:g} Pa)"}
     accs, stresses, corners = [], [], []
     for fx, fz in spec.factors:
         rec = evaluate(drifted_design(design, fx, fz, follow))

@@ -1,7 +1,7 @@
 """Full-factorial scan of a problem's variable box: the reference a search method is measured against.
 
 ``grid_scan(problem, n)`` evaluates the ``n``-point grid of every variable (linear, or log-spaced for a
-``log`` variable; the values of :func:`flipflow_opt.optimise.runner.grid_space`), all combinations, the first
+``log`` variable; the values of :func:`flipflow_opt.optimise.samplers.grid_space`), all combinations, the first
 variable varying slowest, with the full model in parallel processes (a problem with a robustness spec: one
 point after another through ``Problem.evaluate``, which adds the drift corners' metrics). It is what the
 tests' dense-grid optimum and ``benchmarks/bench_optimise.py`` use; ``method = "grid"`` runs the same points
@@ -15,7 +15,7 @@ import numbers
 
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.optimise.problem import Problem
-from flipflow_opt.optimise.runner import MethodSpec, grid_space
+from flipflow_opt.optimise.samplers import MethodSpec, grid_space
 from flipflow_opt.pipeline import evaluate_many
 
 MAX_POINTS = 100_000  # a scan is a reference for small problems (the model runs ~0.1-1 s a point)

@@ -61,7 +61,7 @@ def repair_torn_journal(path: str | Path, offset: int) -> Path:
     """Keep a byte-identical copy of the journal beside it, then cut it at ``offset`` (its torn last record);
     returns the copy's path. Call with the journal's lock held."""
     path = Path(path)
-    stamp = _dt.datetime.now(_dt.timezone.utc).strftime("%Y%m%dT%H%M%S%fZ")
+    stamp = _dt.datetime.now(_dt.UTC).strftime("%Y%m%dT%H%M%S%fZ")
     backup = path.with_name(f"{path.name}.torn-{stamp}")
     shutil.copy2(path, backup)
     with open(path, "r+b") as fh:

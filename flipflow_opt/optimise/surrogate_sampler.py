@@ -45,11 +45,15 @@ from optuna.trial import TrialState
 from scipy.special import ndtr
 
 from flipflow_opt._validation import ParameterError
+from flipflow_opt.optimise.optuna_adapter import storage_of, study_id, trial_id
+from flipflow_opt.optimise.trials import counts_towards_budget
 from surrogates.doe import sobol_unit
 from surrogates.errors import SurrogateError
 from surrogates.multivariate import MAX_DIM, MIN_DIM, GaussianProcess
 
 ATTR = "surrogate"  # trial system attribute: {"kind", "doe_index"?, "objective"?, "constraints"?, ...}
+N_STARTS = 8  # IPOPT starts per infill problem
+MIN_DISTANCE = 1e-4  # a candidate this close (unit box) to an evaluated or running point is a repeat
 SEED_ATTR = "surrogate:seed"  # study system attribute: the seed every worker of the study uses
 POOL = 1024  # Sobol' pool of an exploration step
 
@@ -119,12 +123,6 @@ def _usable(t, names) -> bool:
     return all(n in t.params for n in names)
 
 
-def _evaluated(t) -> bool:
-    """Whether the full model ran on a trial: complete, or failed with an evaluation failure reason."""
-    return t.state == TrialState.COMPLETE or (
-        t.state == TrialState.FAIL and "fail_reason" in t.user_attrs and not t.user_attrs.get("stale"))
-
-
 class SurrogateModel:
     """The surrogates fitted on complete trials: objective GP and one GP per varying constraint column.
 
@@ -184,18 +182,14 @@ class SurrogateSampler(optuna.samplers.BaseSampler):
         (which are relative to their bounds). Default 0.005 (0.5 %).
     max_elasticity : mapping variable → bound, optional
         ``|∂ln f/∂ln x| ≤ bound`` of the objective's surrogate at the candidate (a constraint of the NLP).
-    margin : float
-        The surrogate constraints must be ``≤ −margin`` at the candidate (default 0).
-    n_starts : int
-        IPOPT starts: the best trials (up to half) and seeded random points.
-    min_distance : float
-        A candidate this close to an evaluated or running point (unit box) is re-solved with backed-off
-        constraints, then replaced by exploration.
+
+    IPOPT starts from :data:`N_STARTS` points (the best trials, up to half, and seeded random points); a
+    candidate within :data:`MIN_DISTANCE` of an evaluated or running point (unit box) is re-solved with
+    backed-off constraints, then replaced by exploration.
     """
 
     def __init__(self, space: Mapping[str, FloatDistribution], directions=("minimize",), *, seed: int = 0,
-                 n_doe: int = 0, tolerance: float = 0.005, max_elasticity: Mapping[str, float] | None = None,
-                 margin: float = 0.0, n_starts: int = 8, min_distance: float = 1e-4):
+                 n_doe: int = 0, tolerance: float = 0.005, max_elasticity: Mapping[str, float] | None = None):
         directions = list(directions)
         if len(directions) != 1:
             raise ParameterError("method", "surrogate", f"used on a single-objective problem (this one has "
@@ -224,9 +218,9 @@ class SurrogateSampler(optuna.samplers.BaseSampler):
                 raise ParameterError(f"max_elasticity.{name}", name, f"a design variable ({', '.join(space)})")
             if not (isinstance(bound, (int, float)) and 0 < bound < math.inf):
                 raise ParameterError(f"max_elasticity.{name}", bound, "a finite number > 0")
-        self.margin = float(margin)
-        self.n_starts = int(n_starts)
-        self.min_distance = float(min_distance)
+        self.margin = 0.0  # the surrogate constraints must be <= -margin at the candidate (backed off on a repeat)
+        self.n_starts = N_STARTS
+        self.min_distance = MIN_DISTANCE
         self._fallback = optuna.samplers.RandomSampler(seed=seed)
 
     # ---- Optuna sampler API -----------------------------------------------------------------------
@@ -236,12 +230,12 @@ class SurrogateSampler(optuna.samplers.BaseSampler):
     def sample_relative(self, study, trial, search_space):
         if not search_space:
             return {}
-        if study._is_multi_objective():
+        if len(study.directions) > 1:
             raise ParameterError("method", "surrogate", "used on a single-objective study")
         trials = study.get_trials(deepcopy=False)
         others = [t for t in trials if t.number != trial.number and _usable(t, self.box.names)]
         params, info = self._next(others, trial.number, self._shared_seed(study))
-        study._storage.set_trial_system_attr(trial._trial_id, ATTR, info)
+        storage_of(study).set_trial_system_attr(trial_id(trial), ATTR, info)
         return params
 
     def sample_independent(self, study, trial, param_name, param_distribution):
@@ -254,19 +248,20 @@ class SurrogateSampler(optuna.samplers.BaseSampler):
     def _shared_seed(self, study) -> int:
         """The study's seed: the first sampler's, stored in the study. Every worker uses it, so that the DOE
         is one Sobol' sequence and a trial's point depends only on the trials before it (not on the worker)."""
-        attrs = study._storage.get_study_system_attrs(study._study_id)
+        attrs = storage_of(study).get_study_system_attrs(study_id(study))
         if SEED_ATTR not in attrs:
-            study._storage.set_study_system_attr(study._study_id, SEED_ATTR, self.seed)
+            storage_of(study).set_study_system_attr(study_id(study), SEED_ATTR, self.seed)
             return self.seed
         return int(attrs[SEED_ATTR])
 
     def _stored_seed(self, study) -> int:
-        return int(study._storage.get_study_system_attrs(study._study_id).get(SEED_ATTR, self.seed))
+        return int(storage_of(study).get_study_system_attrs(study_id(study)).get(SEED_ATTR, self.seed))
 
     def _next(self, others, number: int, seed: int) -> tuple[dict, dict]:
         """Parameters and stored info of the next trial, from the other trials of the study."""
         taken = {t.system_attrs[ATTR]["doe_index"] for t in others
-                 if "doe_index" in t.system_attrs.get(ATTR, {}) and (_evaluated(t) or not t.state.is_finished())}
+                 if "doe_index" in t.system_attrs.get(ATTR, {})
+                 and (counts_towards_budget(t) or not t.state.is_finished())}
         free = next(i for i in range(len(taken) + 1) if i not in taken)
         if free < self.n_doe:
             return self._doe_point(free, seed)
@@ -276,7 +271,7 @@ class SurrogateSampler(optuna.samplers.BaseSampler):
         except SurrogateError:  # too few complete trials (failures) or a constant objective: more DOE
             return self._doe_point(free, seed)
         near = [self.box.u_of_z(self.box.z_of(t.params)) for t in others
-                if _evaluated(t) or not t.state.is_finished()]
+                if counts_towards_budget(t) or not t.state.is_finished()]
         rng = np.random.default_rng([seed, number])
         nlp, starts = self._nlp(model), self._starts(complete, rng)
         backoffs = (0.0, self.tolerance / 10, self.tolerance / 2) if nlp[3].any() else (0.0,)  # any GP constraint?
@@ -453,7 +448,7 @@ class SurrogateSampler(optuna.samplers.BaseSampler):
         was met, and the surrogate error at the optimum — the converged trial, else the best feasible trial —
         from its stored prediction (made before it was evaluated) or, for a DOE point, a leave-one-out refit."""
         trials = study.get_trials(deepcopy=False)
-        kinds = [t.system_attrs.get(ATTR, {}).get("kind") for t in trials if _evaluated(t)]
+        kinds = [t.system_attrs.get(ATTR, {}).get("kind") for t in trials if counts_towards_budget(t)]
         conv, best = self.converged_trial(trials), self._best_feasible(trials)
         out = {"evaluations": len(kinds), "n_doe": kinds.count("doe"), "n_infill": kinds.count("infill"),
                "n_explore": kinds.count("explore"), "converged": conv is not None, "tolerance": self.tolerance,

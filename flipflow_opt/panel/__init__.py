@@ -5,10 +5,10 @@ rotations), Mooney–Rivlin material, follower pressure (eq 27) and self-weight,
 beams and following prescribed motions; explicit central differences to periodic steady state.
 """
 
+from flipflow_opt.panel.energy import strip_energy
 from flipflow_opt.panel.material import MooneyRivlin
 from flipflow_opt.panel.motion import HarmonicEndMotion, SampledEndMotion
 from flipflow_opt.panel.result import PanelResult
-from flipflow_opt.panel.energy import strip_energy
 from flipflow_opt.panel.solver import (
     SolverSettings,
     integrate_from_state,

@@ -107,15 +107,15 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
     for e in range(n):
         dx = x[e + 1] - x[e]
         dy = y[e + 1] - y[e]
-        l = math.sqrt(dx * dx + dy * dy)
-        ll[e] = l
-        if l < lmin:
-            lmin = l
-        ex = dx / l
-        ey = dy / l
+        le = math.sqrt(dx * dx + dy * dy)
+        ll[e] = le
+        if le < lmin:
+            lmin = le
+        ex = dx / le
+        ey = dy / le
         dvx = vx[e + 1] - vx[e]
         dvy = vy[e + 1] - vy[e]
-        lam = l / l0
+        lam = le / l0
         ps, tang = _stress(lam, c10, c01, state)
         lamd = (dvx * ex + dvy * ey) / l0
         nf = t * (ps + E0 * tau * lamd)
@@ -131,10 +131,10 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
         fx[e + 1] += hx
         fy[e + 1] += hy
         phi[e] = math.atan2(dy, dx)
-        phid[e] = (ex * dvy - ey * dvx) / l
+        phid[e] = (ex * dvy - ey * dvx) / le
         if want_dt:
             kax = tang * t / l0
-            kgeo = abs(t * ps) / l
+            kgeo = abs(t * ps) / le
             b = kax if kax > kgeo else kgeo
             bnd[e] += 2.0 * b
             bnd[e + 1] += 2.0 * b
@@ -177,14 +177,14 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
                     bndc[j + 1] += 4.0 * s
         for e in range(n):
             g = mom[e] - mom[e + 1]
-            l = ll[e]
-            ex = (x[e + 1] - x[e]) / l
-            ey = (y[e + 1] - y[e]) / l
-            # F = -g * dphi/dx ; dphi/dx_{e+1} = (-ey, ex)/l, dphi/dx_e = (ey, -ex)/l
-            fx[e + 1] += g * ey / l
-            fy[e + 1] -= g * ex / l
-            fx[e] -= g * ey / l
-            fy[e] += g * ex / l
+            le = ll[e]
+            ex = (x[e + 1] - x[e]) / le
+            ey = (y[e + 1] - y[e]) / le
+            # F = -g * dphi/dx ; dphi/dx_{e+1} = (-ey, ex)/le, dphi/dx_e = (ey, -ex)/le
+            fx[e + 1] += g * ey / le
+            fy[e + 1] -= g * ex / le
+            fx[e] -= g * ey / le
+            fy[e] += g * ex / le
     if not want_dt:
         return 0.0, lmin
     wmax2 = 0.0

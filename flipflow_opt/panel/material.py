@@ -58,7 +58,8 @@ class MooneyRivlin:
                 raise ParameterError(name, v, "a finite real number [Pa]")
         if self.C10 + self.C01 <= 0 or self.C10 < 0 and self.state == "uniaxial":
             raise ParameterError("C10 + C01", self.C10 + self.C01,
-                                 f"> 0 (initial shear modulus 2(C10 + C01) must be positive; C10 = {self.C10}, C01 = {self.C01})")
+                                 f"> 0 (initial shear modulus 2(C10 + C01) must be positive; C10 = {self.C10}, "
+                                 f"C01 = {self.C01})")
         check_nonnegative("D1", self.D1)
         check_positive("rho", self.rho)
         if self.state not in STATES:

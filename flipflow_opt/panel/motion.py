@@ -106,7 +106,8 @@ class SampledEndMotion:
             check_positive("period_s", self.period_s)
             dt = np.diff(t)
             if not np.allclose(dt, dt[0], rtol=1e-9) or abs(t.size * dt[0] - self.period_s) > 1e-9 * self.period_s:
-                raise ParameterError("t_s", "samples", f"uniform over one period [t0, t0 + {self.period_s}) for a periodic motion")
+                raise ParameterError("t_s", "samples",
+                                     f"uniform over one period [t0, t0 + {self.period_s}) for a periodic motion")
 
     def to_harmonic(self) -> HarmonicEndMotion:
         """The periodic motion as harmonics (mean removed: the ends oscillate about their rest positions)."""

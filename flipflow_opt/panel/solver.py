@@ -100,7 +100,8 @@ class SolverSettings:
         need = max(self.min_cycles, math.floor(self.ramp_cycles) + 2) + self.confirm + 2
         if self.n_cycles is None and self.max_cycles < need:
             raise ParameterError("max_cycles", self.max_cycles,
-                                 f">= {need} (min_cycles, ramp, confirm and two recorded periods), else no run can settle")
+                                 f">= {need} (min_cycles, ramp, confirm and two recorded periods), else no run can "
+                                 "settle")
 
 
 def kernel_parameters(spec: PanelSpec) -> np.ndarray:
@@ -131,7 +132,8 @@ def static_equilibrium(spec: PanelSpec, settings: SolverSettings = SolverSetting
     """Static loaded equilibrium ``(x, y, residual, steps)`` with both ends at rest."""
     prm = kernel_parameters(spec)
     x, y = initial_guess(spec)
-    scale = spec.pressure_pa * prm[0] + prm[1] * spec.gravity_m_s2 + spec.material.initial_modulus * spec.thickness_m * 1e-4
+    scale = (spec.pressure_pa * prm[0] + prm[1] * spec.gravity_m_s2
+             + spec.material.initial_modulus * spec.thickness_m * 1e-4)
     tol = settings.static_tol * scale
     ok, res, steps = newton_static(prm, x, y, tol)
     if not ok:  # fall back to dynamic relaxation, then polish

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+import logging
 import multiprocessing as mp
 import os
-import sys
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
@@ -14,21 +14,28 @@ from flipflow_opt.pipeline.cache import DEFAULT_CACHE, EvaluationCache, design_k
 from flipflow_opt.pipeline.design import Design
 from flipflow_opt.pipeline.evaluation import _failed, evaluate
 
+log = logging.getLogger(__name__)
+
 
 class _Progress:
-    def __init__(self, total, quiet, stream=None):
-        self.total, self.quiet, self.stream = total, quiet, stream or sys.stderr
+    """Progress of a batch as log lines (INFO): one every :data:`PROGRESS_EVERY_S` seconds and the last one,
+    plain lines that read well in a log file."""
+
+    def __init__(self, total, quiet):
+        self.total, self.quiet = total, quiet
         self.done = self.failed = 0
-        self.t0 = time.perf_counter()
+        self.t0 = self.last = time.perf_counter()
 
     def update(self, rec):
         self.done += 1
         self.failed += rec["status"] != "ok"
-        if not self.quiet:
-            el = time.perf_counter() - self.t0
-            end = "\n" if self.done == self.total else ""
-            print(f"\r  evaluated {self.done}/{self.total} ({self.failed} failed, {el:.1f} s)", end=end,
-                  file=self.stream, flush=True)
+        now = time.perf_counter()
+        if not self.quiet and (self.done == self.total or now - self.last >= PROGRESS_EVERY_S):
+            self.last = now
+            log.info("  evaluated %d/%d (%d failed, %.1f s)", self.done, self.total, self.failed, now - self.t0)
+
+
+PROGRESS_EVERY_S = 5.0
 
 
 def evaluate_many(designs, *, processes: int | None = None, cache: EvaluationCache | None = DEFAULT_CACHE,

@@ -13,6 +13,7 @@ reported with their errors; all other inputs of the design are frozen and listed
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 from dataclasses import dataclass, field
 
@@ -25,6 +26,8 @@ from flipflow_opt.pipeline.batch import evaluate_many
 from flipflow_opt.pipeline.cache import canonical
 from flipflow_opt.pipeline.design import Design, get_path, replace_path
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
+
+log = logging.getLogger(__name__)
 
 #: The paper's panel figures at ξ = 0.1, z = 10, 425.78 Pa (Tang 2020, sect. IV.B, Fig 10).
 PAPER_PANEL_TARGETS = {"panel_max_displacement_m": 26.32e-3, "panel_max_acceleration_g": 48.4,
@@ -75,7 +78,8 @@ def _check_inputs(design, unknowns, targets, held_out):
     for group, figs in (("targets", targets), ("held_out", held_out)):
         for name, v in figs.items():
             if name not in NUMERIC_METRICS:
-                raise ParameterError(f"{group}.{name}", v, f"a numeric metric name (one of {', '.join(NUMERIC_METRICS)})")
+                raise ParameterError(f"{group}.{name}", v,
+                                     f"a numeric metric name (one of {', '.join(NUMERIC_METRICS)})")
             if not isinstance(v, (int, float)) or not math.isfinite(v) or v == 0:
                 raise ParameterError(f"{group}.{name}", v, "a finite, non-zero reference value")
     if len(unknowns) > len(targets):
@@ -165,14 +169,15 @@ def calibrate(design: Design, unknowns: dict | None = None, targets: dict | None
     if unknown_x0:
         raise ParameterError("x0", sorted(unknown_x0), f"start values of the unknowns ({', '.join(names)})")
     p0 = np.clip([float(x0.get(n, get_path(design, n))) for n in names], lo, hi)
-    lhs = qmc.scale(qmc.LatinHypercube(d=len(names), seed=seed).random(max(n_starts - 1, 0)), lo, hi) if n_starts > 1 else np.empty((0, len(names)))
+    lhs = (qmc.scale(qmc.LatinHypercube(d=len(names), seed=seed).random(max(n_starts - 1, 0)), lo, hi)
+           if n_starts > 1 else np.empty((0, len(names))))
     starts = np.vstack([p0[None, :], lhs])
     recs = run(starts)
     costs = [float(np.sum(residual_of(r) ** 2)) for r in recs]
     start_rows = [{**{n: float(v) for n, v in zip(names, p)}, "cost": c} for p, c in zip(starts, costs)]
     best = starts[int(np.argmin(costs))]
     if not quiet:
-        print(f"  calibration: best of {len(starts)} starts has cost {min(costs):.4g}", flush=True)
+        log.info("  calibration: best of %d starts has cost %.4g", len(starts), min(costs))
     steps = fd_step * (hi - lo)
     cache = {}
 
@@ -204,8 +209,8 @@ def calibrate(design: Design, unknowns: dict | None = None, targets: dict | None
              "rel_error": (rec[n] / held_out[n] - 1.0) if rec.get("status") == "ok" else None} for n in held_out]
     fitted = {n: (float(v), (float(unknowns[n][0]), float(unknowns[n][1]))) for n, v in zip(names, sol.x)}
     if not quiet:
-        print(f"  calibration: {sol.message} after {n_eval} evaluations; cost {float(np.sum(fun(sol.x) ** 2)):.4g}",
-              flush=True)
+        log.info("  calibration: %s after %d evaluations; cost %.4g", sol.message, n_eval,
+                 float(np.sum(fun(sol.x) ** 2)))
     return CalibrationResult(fitted=fitted, design=fitted_design, record=rec, residuals=residuals, held_out=held,
                              frozen=frozen_inputs(design, unknowns), n_evaluations=n_eval,
                              success=bool(sol.success) and rec.get("status") == "ok", message=str(sol.message),

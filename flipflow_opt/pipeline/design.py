@@ -81,7 +81,7 @@ class Design:
         return self.panel.pressure_pa
 
     @classmethod
-    def from_paper(cls, **overrides) -> "Design":
+    def from_paper(cls, **overrides) -> Design:
         """The paper's machine at its steady working condition: Table 2 masses and stiffnesses with
         ξ = 0.1, z = 10 (sect. IV.B), 425.78 Pa, 13 Hz, and the calibrated panel (slack, thickness) and
         steady-condition eccentric moment of :mod:`flipflow_opt.pipeline.calibrated`."""
@@ -103,7 +103,7 @@ class Design:
         add = 0.5 * per_panel * self.n_panels
         return dataclasses.replace(self.body, m1=self.body.m1 + add, m2=self.body.m2 + add)
 
-    def replace_path(self, path: str, value) -> "Design":
+    def replace_path(self, path: str, value) -> Design:
         """A copy with one nested field changed, e.g. ``"panel.slack_m"`` or ``"exciter.m0e"``."""
         return replace_path(self, path, value)
 

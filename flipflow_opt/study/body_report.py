@@ -14,9 +14,12 @@ def _inputs_rows(cfg, body, exciter, calibration, profile) -> list[dict]:
     src = lambda name, default: "config" if name in overrides else default  # noqa: E731
     rows = [
         {"input": "m1, m2 [kg]", "value": f"{body.m1:g}, {body.m2:g}", "source": src("m1", "paper, Table 2")},
-        {"input": "k1x, k2x [N/m] (totals)", "value": f"{body.k1x:g}, {body.k2x:g}", "source": src("k1x", "paper, Table 2")},
-        {"input": "xi_x, z_x", "value": f"{body.xi_x_effective:.4g}, {body.z_x:g}", "source": src("xi_x", "paper, Table 2")},
-        {"input": "r1x, r2x [N·s/m]", "value": f"{body.r1x:.4g}, {body.r2x:.4g}", "source": "derived: r2 = xi·2·m2·P1, r1 = z·r2"},
+        {"input": "k1x, k2x [N/m] (totals)", "value": f"{body.k1x:g}, {body.k2x:g}",
+         "source": src("k1x", "paper, Table 2")},
+        {"input": "xi_x, z_x", "value": f"{body.xi_x_effective:.4g}, {body.z_x:g}",
+         "source": src("xi_x", "paper, Table 2")},
+        {"input": "r1x, r2x [N·s/m]", "value": f"{body.r1x:.4g}, {body.r2x:.4g}",
+         "source": "derived: r2 = xi·2·m2·P1, r1 = z·r2"},
         {"input": "k1y, k2y [N/m]", "value": f"{body.k1y:g}, {body.k2y:g}",
          "source": src("k1y", "assumed: k1y = k1x; k2y = 2·k2x (paper sect. IV.A)")},
         {"input": "xi_y, z_y", "value": f"{body.xi_y:g}, {body.z_y:g}", "source": src("xi_y", "assumed: equal to x")},
@@ -24,8 +27,10 @@ def _inputs_rows(cfg, body, exciter, calibration, profile) -> list[dict]:
          "source": "config" if body.shear_x else "paper, eq 21 (steady model)"},
         {"input": "sweep profile", "value": repr(profile),
          "source": "assumed: the paper sweeps 0–25 Hz in a 6 s simulation without giving the shape"},
-        {"input": "sampling, spectrum", "value": f"{cfg.sweep.sample_hz:g} Hz, Blackman window", "source": "paper, sect. III"},
-        {"input": "resonance window", "value": f"±{cfg.sweep.rel_band:g}·f_r, nearer to f_r than to the other resonance",
+        {"input": "sampling, spectrum", "value": f"{cfg.sweep.sample_hz:g} Hz, Blackman window",
+         "source": "paper, sect. III"},
+        {"input": "resonance window",
+         "value": f"±{cfg.sweep.rel_band:g}·f_r, nearer to f_r than to the other resonance",
          "source": "assumed (peak time-domain amplitude near each resonance)"},
         {"input": "eccentric moment m0e [kg·m]" if exciter.is_eccentric else "force amplitude [N]",
          "value": f"{calibration['value']:.5g}", "source": f"calibrated: {calibration['fitted_to']}"
@@ -118,7 +123,8 @@ def write_report(stage: Path, *, cfg, body, exciter, calibration, res_rows, acc_
             "",
             markdown_table([
                 {"quantity": "steady acceleration peaks, fixed frame [Hz]",
-                 "Kelvin–Voigt": ", ".join(f"{v:.3f}" for v in steady_peaks_hz(body, exciter, quantity='acceleration', frame=1)),
+                 "Kelvin–Voigt": ", ".join(f"{v:.3f}"
+                                           for v in steady_peaks_hz(body, exciter, quantity='acceleration', frame=1)),
                  "fractional": ", ".join(f"{v:.3f}" for v in frac["steady_acc_peaks_hz"])},
                 {"quantity": "sweep spectrum peaks, fixed frame [Hz]",
                  "Kelvin–Voigt": ", ".join(f"{v:.3f}" for v in start_tab["freq_hz"]),
@@ -132,7 +138,8 @@ def write_report(stage: Path, *, cfg, body, exciter, calibration, res_rows, acc_
             ]),
             "",
             f"Its dynamic stiffness Re G rises with frequency ({float(fs.complex_stiffness(f1).real):.6g} N/m at "
-            f"{f1:.2f} Hz, {float(fs.complex_stiffness(f2).real):.6g} N/m at {f2:.2f} Hz, static {fs.static_stiffness:.6g}), "
+            f"{f1:.2f} Hz, {float(fs.complex_stiffness(f2).real):.6g} N/m at {f2:.2f} Hz, "
+            f"static {fs.static_stiffness:.6g}), "
             f"which moves the second resonance up, and its equivalent damping Im G/ω ≈ C·ω^(β−1)·sin(βπ/2) falls "
             f"with frequency ({float(fs.equivalent_damping(f1)):.4g} N·s/m at {f1:.2f} Hz, "
             f"{float(fs.equivalent_damping(f2)):.4g} N·s/m at {f2:.2f} Hz).",

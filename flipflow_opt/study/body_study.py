@@ -34,7 +34,7 @@ from flipflow_opt.body import (
 from flipflow_opt.body.params import XI_RANGE, Z_RANGE
 from flipflow_opt.reference import STEADY_PHASE_DEG, TABLE3
 from flipflow_opt.study import plots
-from flipflow_opt.study.config import ConfigModel, StudyConfig, with_key_prefix, config_error, register_study_kind
+from flipflow_opt.study.config import ConfigModel, StudyConfig, config_error, register_study_kind, with_key_prefix
 from flipflow_opt.study.output import Progress, staged_output_dir, write_json
 from flipflow_opt.study.provenance import provenance
 
@@ -120,7 +120,8 @@ class BodyStudyConfig(StudyConfig):
         super().check_physics()
         with_key_prefix("sweep", self.sweep.build_profile)
         with_key_prefix("shutdown", self.shutdown.build_profile)
-        with_key_prefix("fractional", lambda: FractionalShearParams(1.0, self.fractional.beta, tuple(self.fractional.band_hz),
+        with_key_prefix("fractional", lambda: FractionalShearParams(1.0, self.fractional.beta,
+                                                                 tuple(self.fractional.band_hz),
                                                                  self.fractional.order, self.fractional.reference_hz))
         s = self.steady
         if s.f_max_hz <= s.f_min_hz:
@@ -160,7 +161,8 @@ def resonance_table(body, unit_exciter, sweep_table) -> list[dict]:
             val = float(f[i]) if len(f) > i else float("nan")
             sim, exp = TABLE3["simulation"]["freq_hz"][i], TABLE3["experiment"]["freq_hz"][i]
             rows.append({"method": name, "resonance": i + 1, "freq_hz": val, "paper_sim_hz": sim,
-                         "err_vs_sim_pct": _err_pct(val, sim), "paper_exp_hz": exp, "err_vs_exp_pct": _err_pct(val, exp)})
+                         "err_vs_sim_pct": _err_pct(val, sim), "paper_exp_hz": exp,
+                         "err_vs_exp_pct": _err_pct(val, exp)})
     return rows
 
 
@@ -205,9 +207,11 @@ def damping_families(body, exciter, cfg: SteadySection):
     f = np.linspace(cfg.f_min_hz, cfg.f_max_hz, cfg.n_points)
     fams = {"xi": {}, "z": {}}
     for xi in cfg.xi_values:
-        fams["xi"][f"xi = {xi:g}"] = steady_response(dataclasses.replace(body, xi_x=xi, z_x=cfg.z_for_xi, shear_x=None), f, exciter)
+        fams["xi"][f"xi = {xi:g}"] = steady_response(dataclasses.replace(body, xi_x=xi, z_x=cfg.z_for_xi, shear_x=None),
+                                                     f, exciter)
     for z in cfg.z_values:
-        fams["z"][f"z = {z:g}"] = steady_response(dataclasses.replace(body, xi_x=cfg.xi_for_z, z_x=z, shear_x=None), f, exciter)
+        fams["z"][f"z = {z:g}"] = steady_response(dataclasses.replace(body, xi_x=cfg.xi_for_z, z_x=z, shear_x=None),
+                                                  f, exciter)
     return f, fams
 
 
@@ -216,9 +220,11 @@ def _fractional_variant(body, cfg: FractionalSection) -> ScreenBody:
     the Kelvin–Voigt ``r2x`` (exact: ``Im G`` is linear in C and independent of K0)."""
     band = tuple(cfg.band_hz)
     unit = ScreenBody.from_paper(**{**_body_kw(body), "xi_x": None,
-                                    "shear_x": FractionalShearParams(1e-9, cfg.beta, band, cfg.order, cfg.reference_hz)})
+                                    "shear_x": FractionalShearParams(1e-9, cfg.beta, band, cfg.order,
+                                                                     cfg.reference_hz)})
     c = body.r2x / unit.r2x * 1e-9
-    return dataclasses.replace(body, xi_x=None, shear_x=FractionalShearParams(c, cfg.beta, band, cfg.order, cfg.reference_hz))
+    return dataclasses.replace(body, xi_x=None,
+                               shear_x=FractionalShearParams(c, cfg.beta, band, cfg.order, cfg.reference_hz))
 
 
 def _body_kw(body):
@@ -294,7 +300,7 @@ def run_body_study(cfg: BodyStudyConfig, out_dir: Path, *, config_path: str | No
         pd.DataFrame({"freq_hz": f_band, **phase_curves}).to_csv(stage / "phase_band.csv", index=False)
         pd.DataFrame(crossings).to_csv(stage / "phase_band_crossings.csv", index=False)
         fam_cols = {"freq_hz": f_fam}
-        for fam, curves in fams.items():
+        for curves in fams.values():
             for label, r in curves.items():
                 fam_cols[f"rel_disp_m [{label}]"] = r.relative_displacement_x
                 fam_cols[f"amp_diff_m [{label}]"] = r.amplitude_difference_x

@@ -77,7 +77,8 @@ def cmd_worker(args) -> int:
 
     cfg = load_config(args.config)
     if cfg.study.kind != "optimise":
-        raise ConfigError(f"{args.config}: study.kind: a worker runs optimisation studies only (got {cfg.study.kind!r})")
+        raise ConfigError(f"{args.config}: study.kind: a worker runs optimisation studies only "
+                          f"(got {cfg.study.kind!r})")
     _check_n_trials(args.n_trials)
     if args.heartbeat < 1:
         raise ParameterError("--heartbeat", args.heartbeat, ">= 1 second")
@@ -109,7 +110,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--name", default=None, help="study name (default: study.name, else the file's stem)")
     run.add_argument("--out", "--results-dir", dest="out", default="results",
                      help="parent folder of the study's results (default: results)")
-    run.add_argument("--storage", default=None, help="Optuna storage URL (default: a journal file in the results folder)")
+    run.add_argument("--storage", default=None,
+                     help="Optuna storage URL (default: a journal file in the results folder)")
     run.add_argument("--n-trials", type=int, default=None, help="trial budget (default: method.n_trials)")
     run.add_argument("--jobs", type=int, default=1, help="local worker processes (default 1)")
     run.add_argument("--force-new", action="store_true",
@@ -121,7 +123,8 @@ def build_parser() -> argparse.ArgumentParser:
     wrk.add_argument("config", help="study config file (TOML); must match the stored study's problem")
     wrk.add_argument("--storage", required=True, help="shared Optuna storage URL, e.g. postgresql://user:pw@host/db")
     wrk.add_argument("--name", default=None, help="study name (default: study.name, else the file's stem)")
-    wrk.add_argument("--n-trials", type=int, default=None, help="trial budget of the whole study (default: method.n_trials)")
+    wrk.add_argument("--n-trials", type=int, default=None,
+                     help="trial budget of the whole study (default: method.n_trials)")
     wrk.add_argument("--heartbeat", type=int, default=10,
                      help="seconds between a running trial's heartbeats; a trial silent for 3 beats is failed as stale")
     wrk.add_argument("--out", default="results", help=argparse.SUPPRESS)
@@ -150,7 +153,7 @@ def main(argv=None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse already printed its message
         return EXIT_BAD_INPUT if exc.code not in (0, None) else EXIT_OK
-    handler = _log_handler()
+    handler = _log_handler(getattr(args, "quiet", False))
     try:
         return args.func(args)
     except (ConfigError, ParameterError, StorageDamaged) as err:
@@ -161,8 +164,8 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("flipflow: interrupted", file=sys.stderr)
         return 130
-    except Exception as err:  # a failed computation: one line, traceback with --debug
-        if args.debug:
+    except Exception as err:  # noqa: BLE001 - intended catch-all: a failed computation -> one line, exit code 1
+        if args.debug:  # the traceback only with --debug
             traceback.print_exc()
         first = str(err).strip().splitlines()[0] if str(err).strip() else ""
         print(f"flipflow: failed: {type(err).__name__}: {redact_url(first)}", file=sys.stderr)
@@ -171,15 +174,23 @@ def main(argv=None) -> int:
         logging.getLogger("flipflow_opt").removeHandler(handler)
 
 
-def _log_handler() -> logging.Handler:
-    """Show the library's warnings (a repaired journal, a dropped result) on stderr for this command."""
+class _CliFormatter(logging.Formatter):
+    """Progress (INFO) as plain lines, warnings prefixed ``flipflow: warning:``."""
+
+    def format(self, record: logging.LogRecord) -> str:
+        text = record.getMessage()
+        return text if record.levelno < logging.WARNING else f"flipflow: {record.levelname.lower()}: {text}"
+
+
+def _log_handler(quiet: bool) -> logging.Handler:
+    """Show the library's log on stderr for this command: progress (INFO) unless ``--quiet``, warnings always
+    (a repaired journal, a dropped result, an ignored option)."""
     handler = logging.StreamHandler(sys.stderr)
-    handler.setLevel(logging.WARNING)
-    handler.setFormatter(logging.Formatter("flipflow: warning: %(message)s"))
+    handler.setLevel(logging.WARNING if quiet else logging.INFO)
+    handler.setFormatter(_CliFormatter())
     lib = logging.getLogger("flipflow_opt")
     lib.addHandler(handler)
-    if lib.level == logging.NOTSET or lib.level > logging.WARNING:
-        lib.setLevel(logging.WARNING)
+    lib.setLevel(logging.INFO)
     return handler
 
 

@@ -20,12 +20,14 @@ from flipflow_opt.optimise.robustness import (
     regression_sweep_designs,
     single_drift_designs,
 )
-from flipflow_opt.optimise.runner import joins, sampler_settings
+from flipflow_opt.optimise.runner import joins
+from flipflow_opt.optimise.samplers import sampler_settings
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.pipeline.version import MODEL_VERSION, stored_model_version
 from flipflow_opt.study import plots
 from flipflow_opt.study.output import write_json
 from flipflow_opt.study.plots import markdown_table
+from flipflow_opt.study.problem_hash import stored_hash_version
 from flipflow_opt.study.provenance import provenance
 
 
@@ -71,7 +73,8 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
     feas = df[df["feasible"]] if len(df) else df
     best = None
     if len(feas):
-        idx = feas[o0.metric].astype(float).idxmax() if o0.direction == "maximize" else feas[o0.metric].astype(float).idxmin()
+        idx = (feas[o0.metric].astype(float).idxmax() if o0.direction == "maximize"
+               else feas[o0.metric].astype(float).idxmin())
         best = df.loc[idx]
     xm, xd, ym, yd = _axes(cfg)
     pareto = pd.DataFrame()
@@ -116,7 +119,9 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
                  "joins": joins(study),
                  "trial_workers": sorted({str(t.user_attrs.get("worker", "")) for t in study.trials} - {""})}
         write_json(stage / "provenance.json", provenance(cfg, config_path, seeds=seeds,
-                                                         extra={"problem_hash": cfg.problem_hash(),
+                                                         extra={"problem_hash": study.user_attrs.get("problem_hash"),
+                                                                "problem_hash_version": stored_hash_version(
+                                                                    study.user_attrs),
                                                                 "model_version": {
                                                                     "study": stored_model_version(study.user_attrs),
                                                                     "installed": MODEL_VERSION},
@@ -136,8 +141,10 @@ def _best_json(problem, best) -> dict:
     d = problem.design(params)
     metrics = {k: (None if (isinstance(best[k], float) and np.isnan(best[k])) else best[k])
                for k in best.index if not k.startswith(("param_", "constraint[")) and k not in ("state", "trial")}
-    return {"trial": int(best["trial"]), "params": params, "ties": {y: f"{f:g}·{x}" for y, (x, f) in problem.active_ties().items()},
-            "body": {f: getattr(d.body, f) for f in ("m1", "m2", "k1x", "k1y", "k2x", "k2y", "xi_x", "z_x", "xi_y", "z_y")},
+    return {"trial": int(best["trial"]), "params": params,
+            "ties": {y: f"{f:g}·{x}" for y, (x, f) in problem.active_ties().items()},
+            "body": {f: getattr(d.body, f)
+                     for f in ("m1", "m2", "k1x", "k1y", "k2x", "k2y", "xi_x", "z_x", "xi_y", "z_y")},
             "dampers_n_s_m": d.body.dampers(), "shear_loss_factor_x": best.get("shear_loss_factor_x"),
             "operating_hz": d.operating_hz, "panel": {"slack_m": d.panel.slack_m, "thickness_m": d.panel.thickness_m},
             "metrics": metrics}
@@ -152,7 +159,8 @@ def _figures(stage, cfg, df, pareto, paper_rec, xm, ym):
     fe = ok[ok["feasible"]]
     ax.scatter(fe[xm].astype(float), fe[ym].astype(float), c="tab:blue", s=18, label="feasible")
     if len(pareto):
-        ax.plot(pareto[xm].astype(float), pareto[ym].astype(float), "-o", c="tab:red", ms=5, label="Pareto front (feasible)")
+        ax.plot(pareto[xm].astype(float), pareto[ym].astype(float), "-o", c="tab:red", ms=5,
+                label="Pareto front (feasible)")
     for c in cfg.constraints:
         if c.metric == xm and c.upper is not None:
             ax.axvline(c.upper, ls="--", c="k", lw=1, label=f"limit {c.upper:g}")
@@ -232,12 +240,13 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
              "## Problem", "",
              markdown_table([{"variable": v.name, "design path": v.path, "low": v.low, "high": v.high,
                               "log": v.log} for v in problem.variables]), "",
-             "Ties in force: " + (", ".join(f"`{y} = {f:g}·{x}`" for y, (x, f) in problem.active_ties().items()) or "none") + ".",
+             "Ties in force: "
+             + (", ".join(f"`{y} = {f:g}·{x}`" for y, (x, f) in problem.active_ties().items()) or "none") + ".",
              "", "Objectives: " + ", ".join(f"{o.direction} `{o.metric}`" for o in cfg.objectives) + ". Constraints: "
              + (", ".join(f"`{lab}`" for lab in problem.constraint_labels()) or "none") + ".", "",
-             f"Method `{cfg.method.name}`, seed {cfg.study.seed}, {len(df)} trials in storage ({n_fail} failed, of which "
-             f"{n_stale} stale), problem hash `{cfg.problem_hash()[:12]}`, storage `{redact_url(storage_url)}`, "
-             f"model version {stored_model_version(study.user_attrs)}.", ""]
+             f"Method `{cfg.method.name}`, seed {cfg.study.seed}, {len(df)} trials in storage ({n_fail} failed, "
+             f"of which {n_stale} stale), problem hash `{str(study.user_attrs.get('problem_hash'))[:12]}`, "
+             f"storage `{redact_url(storage_url)}`, model version {stored_model_version(study.user_attrs)}.", ""]
     if stored_model_version(study.user_attrs) != MODEL_VERSION:
         lines += [f"**Model version:** the trials were evaluated by model version "
                   f"{stored_model_version(study.user_attrs)}; the installed model is version {MODEL_VERSION}, which "
@@ -265,9 +274,11 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
         margins += _robust_margins(cfg, best)
         base = float(best[o0.metric])
         drift_rows = [{"drift": lab, o0.metric: _fmt(r.get(o0.metric)),
-                       "change": (f"{100 * (float(r[o0.metric]) / base - 1):+.1f} %" if r.get("status") == "ok" else r.get("status")),
+                       "change": (f"{100 * (float(r[o0.metric]) / base - 1):+.1f} %" if r.get("status") == "ok"
+                                  else r.get("status")),
                        "settled": r.get("panel_converged")} for lab, r in drift]
-        lines += ["## Best feasible design", "", f"Trial {int(best['trial'])} (`best.json` has the design, the physical "
+        lines += ["## Best feasible design", "",
+                  f"Trial {int(best['trial'])} (`best.json` has the design, the physical "
                   "dampers r1, r2 and the loss factor).", "", markdown_table(rows), "",
                   "Constraint margins at the best design (positive: inside the limit):", "",
                   markdown_table(margins) if margins else "none", "",
@@ -279,7 +290,8 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
     lines += _robustness_section(cfg, study, best)
     lines += _regression_section(regressions, best)
     lines += _surrogate_section(cfg, study)
-    lines += ["## Reproduce", "", "```bash", f"flipflow run {cfg.study.name or 'CONFIG'}.toml   # resumes to the budget",
+    lines += ["## Reproduce", "", "```bash",
+              f"flipflow run {cfg.study.name or 'CONFIG'}.toml   # resumes to the budget",
               f"flipflow report {cfg.study.name or 'NAME'}        # rebuilds these outputs from the storage", "```", "",
               "## Figures", "", "- `pareto_front.png` / `.svg`", "- `convergence.png` / `.svg`",
               "- `importance.png` / `.svg`", ""]
@@ -296,7 +308,8 @@ def _robust_margins(cfg, best) -> list[dict]:
     r, out = cfg.robustness, []
     if r is None:
         return out
-    for metric, bound in (("robust_acceleration_drop", r.max_acceleration_drop), ("robust_stress_rise", r.max_stress_rise)):
+    for metric, bound in (("robust_acceleration_drop", r.max_acceleration_drop),
+                          ("robust_stress_rise", r.max_stress_rise)):
         if bound is not None:
             v = float(best[metric])
             out.append({"constraint": f"{metric} ≤ {bound:g} (±{100 * r.drift:g} % damping drift)", "value": _fmt(v),
@@ -321,10 +334,11 @@ def _robustness_section(cfg, study, best) -> list[str]:
                        (("max_acceleration_drop", r.max_acceleration_drop), ("max_stress_rise", r.max_stress_rise))
                        if v is not None) or "reported only"
     return ["## Robustness to damping drift", "",
-            f"Every trial was also evaluated with the full model at the four corners of `xi_x`, `z_x` × (1 ± {r.drift:g}) "
-            f"(the y values follow where tied); limits: {limits}. At the best design the acceleration falls by at most "
-            f"{100 * float(best['robust_acceleration_drop']):.1f} % and the stress rises by at most "
-            f"{100 * float(best['robust_stress_rise']):.1f} %:", "", markdown_table(rows) if rows else "no corner data", ""]
+            f"Every trial was also evaluated with the full model at the four corners of `xi_x`, `z_x` × "
+            f"(1 ± {r.drift:g}) (the y values follow where tied); limits: {limits}. At the best design the "
+            f"acceleration falls by at most {100 * float(best['robust_acceleration_drop']):.1f} % and the stress "
+            f"rises by at most {100 * float(best['robust_stress_rise']):.1f} %:", "",
+            markdown_table(rows) if rows else "no corner data", ""]
 
 
 def _regression_section(reg, best) -> list[str]:
@@ -334,11 +348,13 @@ def _regression_section(reg, best) -> list[str]:
     if "error" in reg:
         return ["## Damping regressions at the best design", "", f"Not fitted: {reg['error']}.", ""]
     rows = [{"variable": k, "form (AICc)": f["model"], "R²": _fmt(f["r2"], 5), "RSS": _fmt(f["rss"]),
-             "MSR": _fmt(f["msr"]), "identifiable": f["identifiable"], "elasticity at the best": _fmt(f["elasticity"], 3),
+             "MSR": _fmt(f["msr"]), "identifiable": f["identifiable"],
+             "elasticity at the best": _fmt(f["elasticity"], 3),
              "fitted range": f"[{f['domain'][0]:.4g}, {f['domain'][1]:.4g}]"} for k, f in reg["fits"].items()]
-    text = (f"Seven-point full-model sweeps of `xi_x` and of `z_x` through the best design (every other variable at its "
-            f"value there: the regressions' validity domain), fitted with the paper's forms (eq 30, eq 31, linear). "
-            f"Together they predict a worst-corner fall of `{reg['metric']}` of {100 * reg['predicted_drop']:.1f} %")
+    text = (f"Seven-point full-model sweeps of `xi_x` and of `z_x` through the best design (every other variable "
+            f"at its value there: the regressions' validity domain), fitted with the paper's forms (eq 30, eq 31, "
+            f"linear). Together they predict a worst-corner fall of `{reg['metric']}` of "
+            f"{100 * reg['predicted_drop']:.1f} %")
     if "robust_acceleration_drop" in best and best["robust_acceleration_drop"] == best["robust_acceleration_drop"]:
         text += f" against {100 * float(best['robust_acceleration_drop']):.1f} % from the perturbed full-model corners"
     return ["## Damping regressions at the best design", "", text + ".", "", markdown_table(rows), ""]
@@ -349,7 +365,7 @@ def _surrogate_section(cfg, study) -> list[str]:
     error at the best feasible design (none for the other methods)."""
     if cfg.method.name != "surrogate":
         return []
-    from flipflow_opt.optimise.runner import make_sampler
+    from flipflow_opt.optimise.samplers import make_sampler
 
     s = make_sampler(cfg.build_problem(), cfg.method_spec(), cfg.study.seed).summary(study)
     tol = f"{100 * s['tolerance']:g} %"
@@ -357,7 +373,8 @@ def _surrogate_section(cfg, study) -> list[str]:
              f"{s['evaluations']} full-model evaluations: {s['n_doe']} DOE (Sobol', planned {s['n_doe_planned']}), "
              f"{s['n_infill']} infill (surrogate optimum by IPOPT), {s['n_explore']} exploration (constrained EI). "
              + (f"**Converged**: the last infill agreed with the full model within {tol} and is the best feasible "
-                f"design (to {tol})." if s["converged"] else f"Not converged within {tol}: the budget ended the search."), ""]
+                f"design (to {tol})." if s["converged"]
+                else f"Not converged within {tol}: the budget ended the search."), ""]
     if "objective_error" in s:
         cerr = ", ".join(f"{100 * e:.3g} %" for e in s["constraint_errors"]) or "none"
         where = (f"the converged trial {s['optimum_trial']}" if s["converged"] else
@@ -366,7 +383,8 @@ def _surrogate_section(cfg, study) -> list[str]:
                 if s["converged"] and s["best_trial"] != s["optimum_trial"] else "")
         lines += [f"At the optimum, {where}{also}: surrogate {_fmt(s['predicted_objective'])} vs full model "
                   f"{_fmt(s['objective'])} for `{cfg.objectives[0].metric}`, error {100 * s['objective_error']:.3g} % "
-                  f"(tolerance {tol}); constraint-value errors (of the bound) {cerr}; prediction {s['prediction']}.", ""]
+                  f"(tolerance {tol}); constraint-value errors (of the bound) {cerr}; "
+                  f"prediction {s['prediction']}.", ""]
     return lines
 
 

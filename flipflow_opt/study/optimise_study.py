@@ -8,11 +8,10 @@ design variables and ties, objectives, constraints, method without its budget, s
 
 from __future__ import annotations
 
+import dataclasses
 import datetime as _dt
-import hashlib
-import json
+import logging
 import shutil
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
@@ -23,22 +22,22 @@ from pydantic import Field, model_validator
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.optimise import Constraint, MethodSpec, Objective, Problem, Variable
 from flipflow_opt.optimise.distributed import redact_config, redact_url
+from flipflow_opt.optimise.liveness import fail_stale_trials
 from flipflow_opt.optimise.prescreen import automatic_prescreen
 from flipflow_opt.optimise.problem import DEFAULT_TIES, PROBLEM_METRICS, resolve
 from flipflow_opt.optimise.robustness import Robustness, drifted_design
-from flipflow_opt.optimise.liveness import fail_stale_trials
-from flipflow_opt.optimise.runner import (
+from flipflow_opt.optimise.runner import run_study, run_worker
+from flipflow_opt.optimise.storage import (
     DEFAULT_HEARTBEAT_S,
     ask_lock,
-    counted,
     lock_file,
     open_storage,
-    run_study,
-    run_worker,
+    study_names,
     uses_heartbeat,
 )
-from flipflow_opt.pipeline.version import MODEL_VERSION, stored_model_version
+from flipflow_opt.optimise.trials import counted
 from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS
+from flipflow_opt.pipeline.version import MODEL_VERSION, stored_model_version
 from flipflow_opt.study.config import (
     MAX_TRIALS,
     ConfigError,
@@ -50,6 +49,9 @@ from flipflow_opt.study.config import (
     with_key_prefix,
 )
 from flipflow_opt.study.output import Progress
+from flipflow_opt.study.problem_hash import PROBLEM_HASH_VERSION, problem_hash, stored_hash_version
+
+log = logging.getLogger(__name__)
 
 
 class VariableSpec(ConfigModel):
@@ -92,21 +94,26 @@ class ConstraintSpec(ConfigModel):
     lower: float | None = None
 
 
-class MethodSection(ConfigModel):
-    """``[method]``: search method and trial budget."""
+_SPEC = MethodSpec()  # the library's defaults: the config's are the same by construction
 
-    name: Literal["tpe", "nsga2", "random", "grid", "surrogate"] = "tpe"
+
+class MethodSection(ConfigModel):
+    """``[method]``: search method and trial budget. Every field but ``n_trials`` is a field of the library's
+    :class:`~flipflow_opt.optimise.samplers.MethodSpec` (same name, same default), which
+    :meth:`OptimiseStudyConfig.method_spec` builds by field name; this model adds the config's bounds."""
+
+    name: Literal["tpe", "nsga2", "random", "grid", "surrogate"] = _SPEC.name
     n_trials: int = Field(default=40, ge=1, le=MAX_TRIALS)
-    n_startup_trials: int = Field(default=10, ge=1, le=10_000)
-    population_size: int = Field(default=20, ge=2, le=10_000)
-    grid_points: int = Field(default=7, ge=2, le=1000)
+    n_startup_trials: int = Field(default=_SPEC.n_startup_trials, ge=1, le=10_000)
+    population_size: int = Field(default=_SPEC.population_size, ge=2, le=10_000)
+    grid_points: int = Field(default=_SPEC.grid_points, ge=2, le=1000)
     # the surrogate method's options (docs/optimise.md, "Surrogate-assisted method")
-    n_doe: int = Field(default=0, ge=0, le=10_000)  # DOE size; 0: automatic (4·d + 2)
-    tolerance: float = Field(default=0.005, gt=0.0, lt=0.5)  # surrogate/full-model agreement of the stop rule
+    n_doe: int = Field(default=_SPEC.n_doe, ge=0, le=10_000)  # DOE size; 0: automatic (4·d + 2)
+    tolerance: float = Field(default=_SPEC.tolerance, gt=0.0, lt=0.5)  # surrogate/full-model agreement to stop
     max_elasticity: dict[str, Annotated[float, Field(gt=0.0, lt=1e6)]] = {}  # variable → |∂ln f/∂ln x| bound
     # NSGA-II: candidates per evaluated child, judged by surrogates (1: plain NSGA-II; 0: automatic, 8 for one
     # objective and 1 for several; docs/optimise.md)
-    prescreen: int = Field(default=0, ge=0, le=1000)
+    prescreen: int = Field(default=_SPEC.prescreen, ge=0, le=1000)
 
 
 class RobustnessSection(ConfigModel):
@@ -149,7 +156,7 @@ class OptimiseStudyConfig(StudyConfig):
                 raise config_error("method.max_elasticity", dict(self.method.max_elasticity),
                                    "empty unless method.name = 'surrogate' (only that method uses it)")
             return
-        from flipflow_opt.optimise.runner import make_sampler
+        from flipflow_opt.optimise.samplers import make_sampler
 
         try:
             make_sampler(problem, self.method_spec(), self.study.seed)
@@ -199,31 +206,22 @@ class OptimiseStudyConfig(StudyConfig):
             with_key_prefix("robustness", lambda: drifted_design(base, 1.0, 1.0))
         return spec
 
-    def problem_hash(self) -> str:
-        """Hash of the problem-defining part (not the budget, storage or output options)."""
-        d = self.model_dump(mode="json")
-        d["method"].pop("n_trials", None)
-        if d["method"]["name"] != "surrogate":  # the surrogate method's options: absent from the other methods'
-            for k in ("n_doe", "tolerance", "max_elasticity"):  # hashes, so studies made before they existed resume
-                d["method"].pop(k, None)
-        d["method"]["prescreen"] = self.prescreen()  # the value in force: automatic and explicit 8 are one problem
-        if d["method"]["name"] != "nsga2" or d["method"]["prescreen"] == 1:  # plain NSGA-II hashes as before
-            d["method"].pop("prescreen")
-        part = {k: d[k] for k in ("machine", "design", "objectives", "constraints", "method")}
-        part["seed"] = d["study"]["seed"]
-        if d.get("robustness") is not None:  # absent: the hash of a study made before the option existed
-            part["robustness"] = d["robustness"]
-        return hashlib.sha256(json.dumps(part, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+    def problem_hash(self, version: int = PROBLEM_HASH_VERSION) -> str:
+        """Hash of the problem-defining part (not the budget, storage or output options), by hash version
+        (:mod:`flipflow_opt.study.problem_hash`; new studies use the latest)."""
+        return problem_hash(self, version)
 
     def prescreen(self) -> int:
         """NSGA-II's candidates per evaluated child in force (``method.prescreen``, or automatic for 0)."""
         return self.method.prescreen or automatic_prescreen(len(self.objectives))
 
     def method_spec(self) -> MethodSpec:
-        """The search method."""
-        m = self.method
-        return MethodSpec(m.name, m.n_startup_trials, m.population_size, m.grid_points, m.n_doe, m.tolerance,
-                          tuple(sorted(m.max_elasticity.items())), self.prescreen())
+        """The search method: the library's spec built from ``[method]`` by field name (``max_elasticity`` as
+        sorted pairs, ``prescreen`` as the value in force)."""
+        values = {f.name: getattr(self.method, f.name) for f in dataclasses.fields(MethodSpec)}
+        values["max_elasticity"] = tuple(sorted(self.method.max_elasticity.items()))
+        values["prescreen"] = self.prescreen()
+        return MethodSpec(**values)
 
 
 class NoFeasibleDesign(RuntimeError):
@@ -244,10 +242,6 @@ class RunOptions:
 def default_storage(out_dir: Path) -> str:
     """The embedded storage of a study: a journal file in its results folder."""
     return f"journal:{Path(out_dir) / 'study.journal'}"
-
-
-def _study_names(storage) -> list[str]:
-    return [s.study_name for s in optuna.study.get_all_study_summaries(storage, include_best_trial=False)]
 
 
 def open_or_create(cfg: OptimiseStudyConfig, out_dir: Path, name: str, opts: RunOptions):
@@ -283,15 +277,16 @@ def effective_heartbeat(study, opts: RunOptions, quiet: bool) -> int:
     if stored is None:
         return opts.heartbeat_s
     if int(stored) != opts.heartbeat_s and not quiet:
-        print(f"note: the study's heartbeat is {stored} s (set when it was created); --heartbeat {opts.heartbeat_s} "
-              "is ignored", file=sys.stderr, flush=True)
+        log.warning("the study's heartbeat is %s s (set when it was created); --heartbeat %s is ignored", stored,
+                    opts.heartbeat_s)
     return int(stored)
 
 
 def _open_or_create_locked(cfg, out_dir: Path, name: str, opts: RunOptions, url: str, storage):
     h = cfg.problem_hash()
-    if name in _study_names(storage):
+    if name in study_names(storage):
         old = optuna.load_study(study_name=name, storage=storage)
+        h = cfg.problem_hash(stored_hash_version(old.user_attrs))  # by the stored study's own hash version
         old_version = stored_model_version(old.user_attrs)
         if old.user_attrs.get("problem_hash") != h or old_version != MODEL_VERSION:
             if not opts.force_new:
@@ -314,13 +309,14 @@ def _open_or_create_locked(cfg, out_dir: Path, name: str, opts: RunOptions, url:
                 optuna.copy_study(from_study_name=name, from_storage=storage, to_storage=storage,
                                   to_study_name=f"{name}.old-{stamp}")
                 optuna.delete_study(study_name=name, storage=storage)
-    if name not in _study_names(storage):
+    if name not in study_names(storage):
         study = optuna.create_study(study_name=name, storage=storage, directions=cfg.build_problem().directions)
         study.set_user_attr("problem_hash", h)
+        study.set_user_attr("problem_hash_version", PROBLEM_HASH_VERSION)
         study.set_user_attr("model_version", MODEL_VERSION)
         study.set_user_attr("config", redacted_config(cfg))
         study.set_user_attr("heartbeat_s", int(opts.heartbeat_s))
-        study.set_user_attr("created_utc", _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"))
+        study.set_user_attr("created_utc", _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"))
     return storage
 
 
@@ -354,7 +350,8 @@ def run_optimise_study(cfg: OptimiseStudyConfig, out_dir: Path, *, config_path: 
     stale = fail_stale_at_open(study, url, name, heartbeat_s)
     budget = study_budget(cfg, opts)
     have = counted(study.get_trials(deepcopy=False))
-    prog.step(f"study {name!r}: {have} of {budget} trials finished" + (f", {len(stale)} stale trial(s) failed" if stale else "")
+    prog.step(f"study {name!r}: {have} of {budget} trials finished"
+              + (f", {len(stale)} stale trial(s) failed" if stale else "")
               + f"; method {cfg.method.name}, {opts.jobs} process(es)")
     for number, reason in stale:
         prog.note(f"trial {number}: failed as stale ({reason})")
@@ -375,23 +372,23 @@ def run_worker_study(cfg: OptimiseStudyConfig, name: str, storage: str, *, n_tri
     """``flipflow worker``: join (or create) the study ``name`` on a shared storage and evaluate trials until
     it holds exactly its budget. Returns the number of trials this worker evaluated."""
     if storage.startswith("journal:"):
-        raise ConfigError(f"--storage: {storage!r} is a journal file, which has no heartbeats to tell a killed worker's "
-                          "trial from a running one; workers need a database (postgresql://…, or sqlite:///… on one "
-                          "machine); for local processes on a journal file use `flipflow run CONFIG --jobs N`")
+        raise ConfigError(f"--storage: {storage!r} is a journal file, which has no heartbeats to tell a killed "
+                          "worker's trial from a running one; workers need a database (postgresql://…, or sqlite:///… "
+                          "on one machine); for local processes on a journal file use `flipflow run CONFIG --jobs N`")
     opts = RunOptions(storage=storage, n_trials=n_trials, heartbeat_s=heartbeat_s)
     out_dir = Path(out_dir) if out_dir is not None else Path("results") / name
     url, study = open_or_create(cfg, out_dir, name, opts)
     budget = study_budget(cfg, opts)
     heartbeat_s = effective_heartbeat(study, opts, quiet)
     if not quiet:
-        print(f"study {name!r} on {redact_url(url)}: {counted(study.get_trials(deepcopy=False))} of {budget} "
-              f"trials finished; method {cfg.method.name}", file=sys.stderr, flush=True)
+        log.info("study %r on %s: %d of %d trials finished; method %s", name, redact_url(url),
+                 counted(study.get_trials(deepcopy=False)), budget, cfg.method.name)
     n = run_worker(cfg.build_problem(), cfg.method_spec(), storage_url=url, study_name=name, budget=budget,
                    seed=cfg.study.seed, lock_path=lock_file(url, name), quiet=quiet, heartbeat_s=heartbeat_s)
     if not quiet:
         final = counted(optuna.load_study(study_name=name, storage=open_storage(url)).get_trials(deepcopy=False))
-        print(f"worker done: {n} trial(s) evaluated here; study holds {final} of {budget}. Outputs: "
-              f"flipflow report {name} --storage URL", file=sys.stderr, flush=True)
+        log.info("worker done: %d trial(s) evaluated here; study holds %d of %d. Outputs: flipflow report %s "
+                 "--storage URL", n, final, budget, name)
     return n
 
 
@@ -404,7 +401,7 @@ def rebuild_report(name: str, out: str = "results", storage: str | None = None, 
     if storage is None and not (out_dir / "study.journal").is_file():
         raise ConfigError(f"no stored study {name!r} in {out_dir} (give --out or --storage)")
     st = open_storage(url)
-    if name not in _study_names(st):
+    if name not in study_names(st):
         raise ConfigError(f"storage {redact_url(url)} holds no study named {name!r}")
     study = optuna.load_study(study_name=name, storage=st)
     cfg = parse_config(study.user_attrs["config"], f"stored config of {name!r}")

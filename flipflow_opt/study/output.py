@@ -3,22 +3,24 @@
 from __future__ import annotations
 
 import json
+import logging
 import shutil
-import sys
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
+log = logging.getLogger("flipflow_opt.study")
+
 
 class Progress:
-    """Progress lines on stderr (``quiet`` silences them)."""
+    """Progress of a study's steps as log lines (INFO, logger ``flipflow_opt.study``; ``quiet`` silences
+    them; the command line shows them on stderr)."""
 
-    def __init__(self, total: int | None = None, quiet: bool = False, stream=None):
+    def __init__(self, total: int | None = None, quiet: bool = False):
         self.total = total
         self.quiet = quiet
-        self.stream = stream if stream is not None else sys.stderr
         self.count = 0
 
     def step(self, message: str) -> None:
@@ -26,12 +28,12 @@ class Progress:
         self.count += 1
         if not self.quiet:
             head = f"[{self.count}/{self.total}] " if self.total else ""
-            print(f"{head}{message}", file=self.stream, flush=True)
+            log.info("%s%s", head, message)
 
     def note(self, message: str) -> None:
         """An informational line."""
         if not self.quiet:
-            print(f"      {message}", file=self.stream, flush=True)
+            log.info("      %s", message)
 
 
 def _json_default(o):

@@ -39,15 +39,20 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
         f"Config hash `{cfg.config_hash()[:16]}`; provenance in `provenance.json`.", "",
         "## Design", "",
         markdown_table([
-            {"part": "body", "value": f"Table 2 masses and stiffnesses, xi_x = {design.body.xi_x_effective:.4g}, z_x = {design.body.z_x:g} "
+            {"part": "body", "value": f"Table 2 masses and stiffnesses, xi_x = {design.body.xi_x_effective:.4g}, "
+                                      f"z_x = {design.body.z_x:g} "
                                       f"(r1x = {design.body.r1x:.4g}, r2x = {design.body.r2x:.4g} N·s/m)"},
-            {"part": "operating frequency", "value": f"{design.operating_hz:g} Hz (assumed: the paper's \"about 13 Hz\")"},
+            {"part": "operating frequency", "value": f"{design.operating_hz:g} Hz "
+                                                     "(assumed: the paper's \"about 13 Hz\")"},
             {"part": "exciter", "value": f"m0e = {_fmt(m0e)} kg·m"},
-            {"part": "panel", "value": f"span {p.span_m:g} m, width {p.width_m:g} m, thickness {p.thickness_m * 1e3:.4g} mm, "
-                                       f"slack {p.slack_m * 1e3:.4g} mm, {p.n_elements} elements, load {p.pressure_pa:g} Pa"},
+            {"part": "panel", "value": f"span {p.span_m:g} m, width {p.width_m:g} m, "
+                                       f"thickness {p.thickness_m * 1e3:.4g} mm, "
+                                       f"slack {p.slack_m * 1e3:.4g} mm, {p.n_elements} elements, "
+                                       f"load {p.pressure_pa:g} Pa"},
             {"part": "panel damping", "value": f"Kelvin–Voigt loss factor {p.loss_factor:g} and carrier damping ratio "
                                                f"{p.carrier_damping_ratio:g} at {p.damping_ref_hz:g} Hz (assumed)"},
-            {"part": "accelerations", "value": f"{design.solver.filter_order}th-order Butterworth at {design.solver.filter_hz:g} Hz"},
+            {"part": "accelerations", "value": f"{design.solver.filter_order}th-order Butterworth at "
+                                               f"{design.solver.filter_hz:g} Hz"},
         ]), "",
     ]
     if cal is not None:
@@ -57,7 +62,8 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
                          "paper": _fmt(r.get("target")), "rel. error": "" if r.get("rel_error") is None
                          else f"{100 * r['rel_error']:+.1f} %", "bounds": r.get("bounds", "")})
         frozen_keys = ["panel.span_m", "panel.width_m", "panel.loss_factor", "panel.carrier_damping_ratio",
-                       "panel.n_elements", "panel.pressure_pa", "solver.filter_hz", "operating_hz", "body.xi_x", "body.z_x"]
+                       "panel.n_elements", "panel.pressure_pa", "solver.filter_hz", "operating_hz", "body.xi_x",
+                       "body.z_x"]
         lines += [
             "## Calibration", "",
             f"Least squares on relative residuals from the best of {len(cal.starts)} starting points "
@@ -81,8 +87,8 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
         lines += [f"Eccentric moment of this steady condition {m0e:.4g} kg·m against {m0e_body:.4g} kg·m from the body "
                   f"study's Table 3 calibration: ratio {m0e / m0e_body:.2f}. Both cannot hold for one machine: either "
                   "the start-up test ran at a lower exciter setting than the steady condition, or this strip model "
-                  "needs more excitation than the paper's FE model to reach its panel figures (no material inertia on the "
-                  "panel, plane strain, assumed span and damping).", ""]
+                  "needs more excitation than the paper's FE model to reach its panel figures (no material inertia "
+                  "on the panel, plane strain, assumed span and damping).", ""]
     lines += ["## Calibrated point", "",
               markdown_table([{"metric": k, "value": _fmt(v) if not isinstance(v, (bool, str)) else str(v)}
                               for k, v in point_rec.items()]), ""]
@@ -91,7 +97,8 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
     for m in _SENS:
         sens_rows.append({"metric": m, f"model ξ {span_xi} [%]": _fmt(red_xi.get(m), digits=3),
                           "paper ξ [%]": PANEL_REDUCTION_PCT["xi"].get(m, ""),
-                          f"model z {span_z} [%]": _fmt(red_z.get(m), digits=3), "paper z [%]": PANEL_REDUCTION_PCT["z"].get(m, "")})
+                          f"model z {span_z} [%]": _fmt(red_z.get(m), digits=3),
+                          "paper z [%]": PANEL_REDUCTION_PCT["z"].get(m, "")})
     acc_red = red_xi.get("panel_max_acceleration_g")
     acc_text = "n/a" if acc_red is None else ("falls" if acc_red > 0 else "does not fall")
     stress_red = red_xi.get("panel_max_stress_pa")
@@ -99,7 +106,8 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
         stress_text = "n/a"
     else:
         least = abs(stress_red) < min(abs(red_xi[m]) for m in _SENS[:3])
-        stress_text = f"changes by {stress_red:.3g} % over ξ, {'the least' if least else 'not the least'} sensitive of the maxima"
+        stress_text = (f"changes by {stress_red:.3g} % over ξ, "
+                       f"{'the least' if least else 'not the least'} sensitive of the maxima")
     n_failed = int((sweep_xi["status"] != "ok").sum() + (sweep_z["status"] != "ok").sum())
     n_unsettled = int(((sweep_xi["status"] == "ok") & (sweep_xi["panel_converged"] == False)).sum()  # noqa: E712
                       + ((sweep_z["status"] == "ok") & (sweep_z["panel_converged"] == False)).sum())  # noqa: E712
@@ -121,7 +129,8 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
         "## Operating frequency", "",
         "The steady response is very sensitive to the operating frequency between the fixed frame's "
         "anti-resonance (~12.5 Hz) and the second mode (~13.7 Hz):", "",
-        markdown_table([{"operating_hz": r["operating_hz"], "rel. disp. x [mm]": _fmt(r["relative_displacement_x_m"], 1e3),
+        markdown_table([{"operating_hz": r["operating_hz"],
+                         "rel. disp. x [mm]": _fmt(r["relative_displacement_x_m"], 1e3),
                          "phase [deg]": _fmt(r["phase_difference_x_deg"]),
                          "panel acc. [g]": _fmt(r["panel_max_acceleration_g"]),
                          "panel max stress [kPa]": _fmt(r["panel_max_stress_pa"], 1e-3),

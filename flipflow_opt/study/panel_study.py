@@ -69,9 +69,12 @@ class PanelStudyConfig(StudyConfig):
         s = self.sweeps
         for key, values in (("sweeps.xi_values", s.xi_values), ("sweeps.distribution_xi", s.distribution_xi),
                             ("sweeps.z_values", s.z_values), ("sweeps.distribution_z", s.distribution_z)):
-            field_name, other, other_value = (("xi_x", "z_x", s.z_for_xi) if "xi" in key else ("z_x", "xi_x", s.xi_for_z))
+            field_name, other, other_value = (("xi_x", "z_x", s.z_for_xi) if "xi" in key
+                                              else ("z_x", "xi_x", s.xi_for_z))
             for i, v in enumerate(values):
-                with_key_prefix(f"{key}[{i}]", lambda v=v: sweep_designs(design, [v], field_name, other, other_value))
+                with_key_prefix(f"{key}[{i}]",
+                                lambda v=v, field_name=field_name, other=other, other_value=other_value:
+                                sweep_designs(design, [v], field_name, other, other_value))
         for i, f in enumerate(self.frequency.values_hz):
             with_key_prefix(f"frequency.values_hz[{i}]", lambda f=f: dataclasses.replace(design, operating_hz=f))
         c = self.calibration
@@ -81,7 +84,8 @@ class PanelStudyConfig(StudyConfig):
         for group in ("targets", "held_out"):
             for name in getattr(c, group):
                 if name not in NUMERIC_METRICS:
-                    raise config_error(f"calibration.{group}.{name}", name, f"a metric name ({', '.join(NUMERIC_METRICS)})")
+                    raise config_error(f"calibration.{group}.{name}", name,
+                                       f"a metric name ({', '.join(NUMERIC_METRICS)})")
         if c.enabled and len(c.unknowns) > len(c.targets):
             raise config_error("calibration.unknowns", list(c.unknowns),
                                f"no more unknowns than fitted figures ({len(c.targets)})")
@@ -122,7 +126,8 @@ def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | 
         # starts: the centre of the bounds plus a seeded Latin hypercube (independent of the calibrated
         # constants that Design.from_paper() carries, so the study reproduces them)
         cal = calibrate(design, {k: tuple(v) for k, v in c.unknowns.items()}, dict(c.targets), dict(c.held_out),
-                        x0={k: 0.5 * (v[0] + v[1]) for k, v in c.unknowns.items()}, n_starts=c.n_starts, seed=cfg.study.seed, fd_step=c.fd_step, max_iterations=c.max_iterations,
+                        x0={k: 0.5 * (v[0] + v[1]) for k, v in c.unknowns.items()}, n_starts=c.n_starts,
+                        seed=cfg.study.seed, fd_step=c.fd_step, max_iterations=c.max_iterations,
                         processes=cfg.processes, quiet=quiet)
         design = cal.design
     prog.step("calibrated point: distributions")
@@ -140,8 +145,10 @@ def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | 
 
     prog.step("distributions at several damping values")
     dists = {}
-    for label, d in ([(f"xi = {v:g}", sweep_designs(design, [v], "xi_x", "z_x", s.z_for_xi)[0]) for v in s.distribution_xi]
-                     + [(f"z = {v:g}", sweep_designs(design, [v], "z_x", "xi_x", s.xi_for_z)[0]) for v in s.distribution_z]):
+    for label, d in ([(f"xi = {v:g}", sweep_designs(design, [v], "xi_x", "z_x", s.z_for_xi)[0])
+                      for v in s.distribution_xi]
+                     + [(f"z = {v:g}", sweep_designs(design, [v], "z_x", "xi_x", s.xi_for_z)[0])
+                        for v in s.distribution_z]):
         dists[label] = simulate_panel(d.panel, end_motion(d)[2], d.solver)
 
     prog.step("operating-frequency sensitivity")
@@ -214,7 +221,8 @@ def _figures(stage, point, dists, sweep_xi, sweep_z, freq) -> list[str]:
     h = point.history
     for k in np.linspace(0, len(h["t_s"]) - 1, 12).astype(int):
         ax.plot(h["x_m"][k] * 1e3, h["y_m"][k] * 1e3, lw=0.8, color="tab:blue", alpha=0.6)
-    ax.plot(point.nodes["x_static_m"] * 1e3, point.nodes["y_static_m"] * 1e3, "k--", lw=1.2, label="static loaded shape")
+    ax.plot(point.nodes["x_static_m"] * 1e3, point.nodes["y_static_m"] * 1e3, "k--", lw=1.2,
+            label="static loaded shape")
     ax.set_xlabel("x [mm]")
     ax.set_ylabel("y [mm]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -223,7 +231,8 @@ def _figures(stage, point, dists, sweep_xi, sweep_z, freq) -> list[str]:
     fig.tight_layout()
     save(fig, "calibrated_shapes")
     # sweeps
-    for df, col, name in ((sweep_xi, "xi_x", "sweep_xi"), (sweep_z, "z_x", "sweep_z"), (freq, "operating_hz", "frequency_sensitivity")):
+    for df, col, name in ((sweep_xi, "xi_x", "sweep_xi"), (sweep_z, "z_x", "sweep_z"),
+                          (freq, "operating_hz", "frequency_sensitivity")):
         fig = Figure(figsize=(12, 3.4))
         axes = fig.subplots(1, 4)
         ok = df["status"] == "ok"

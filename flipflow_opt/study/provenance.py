@@ -51,7 +51,7 @@ def provenance(config, config_path: str | None, seeds: dict | None = None, extra
         "git": git_revision(),
         "python": sys.version.split()[0],
         "platform": platform.platform(),
-        "created_utc": _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds"),
+        "created_utc": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "command": [redact_url(a) for a in sys.argv],  # a storage URL's password is never written
     }
     if extra:

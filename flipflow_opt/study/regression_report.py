@@ -5,8 +5,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-
-
 from flipflow_opt.study.plots import markdown_table
 
 
@@ -28,7 +26,8 @@ def write_regression_report(stage: Path, *, cfg, rows, sens_rows, reused, doe, f
     lines = [f"# Regressions and sensitivities vs Tang 2020 (study `{cfg.study.name or 'tang2020_regressions'}`)", "",
              cfg.study.description or "", "",
              f"Config hash `{cfg.config_hash()[:16]}`; provenance in `provenance.json`. Sweeps "
-             + ", ".join(f"{k}: {'reused from ' + str(cfg.sweeps.reuse) if v else 'computed here'}" for k, v in reused.items())
+             + ", ".join(f"{k}: {'reused from ' + str(cfg.sweeps.reuse) if v else 'computed here'}"
+                         for k, v in reused.items())
              + ".", "",
              "## Fits (paper eqs 30–34, Figs 13–14)", "",
              "The paper's forms: eq (30) `y0 + A1·exp(−x/τ1)` against ξ and eq (31) `p1·exp(−x/p2) + p3 + p4·x` "
@@ -52,7 +51,8 @@ def write_regression_report(stage: Path, *, cfg, rows, sens_rows, reused, doe, f
     lines += [f"Paper's mid-section figure (Fig 11): 39 g at ξ = 0.03 → 32 g at ξ = 0.2 (−18 %). This model's maximum "
               f"panel acceleration: {float(lo['panel_max_acceleration_g']):.3g} g at ξ = {lo['xi_x']:g} → "
               f"{float(hi['panel_max_acceleration_g']):.3g} g at ξ = {hi['xi_x']:g} "
-              f"({100 * (float(hi['panel_max_acceleration_g']) / float(lo['panel_max_acceleration_g']) - 1):+.0f} %).", ""]
+              f"({100 * (float(hi['panel_max_acceleration_g']) / float(lo['panel_max_acceleration_g']) - 1):+.0f} %).",
+              ""]
     if doe is not None:
         sob = doe["sobol"]
         lines += ["## Multivariate surrogate and global sensitivity", "",
@@ -62,7 +62,8 @@ def write_regression_report(stage: Path, *, cfg, rows, sens_rows, reused, doe, f
                   f"RMSE = {doe['cv']['rmse']:.4g}. Sobol indices of the surrogate "
                   f"({cfg.doe.sobol_n} base samples, {cfg.doe.n_bootstrap} bootstrap resamples, 95 % intervals):", "",
                   markdown_table([{"variable": n, "S1": f"{s1:.3f} ± {c1:.3f}", "ST": f"{st:.3f} ± {ct:.3f}"}
-                                  for n, s1, c1, st, ct in zip(doe["names"], sob.S1, sob.S1_conf, sob.ST, sob.ST_conf)]),
+                                  for n, s1, c1, st, ct in zip(doe["names"], sob.S1, sob.S1_conf, sob.ST,
+                                                               sob.ST_conf)]),
                   "", "A Q² well below 1 means the surrogate (and so its Sobol indices) should not be trusted for "
                   "this metric; snapping panels give rugged responses." if doe["cv"]["q2"] < 0.8 else "", ""]
     lines += ["## Figures", "", *[f"- `{n}.png` / `{n}.svg`" for n in figures], ""]

@@ -109,8 +109,10 @@ def fit_sweep(df: pd.DataFrame, col: str, group: str) -> tuple[list[dict], dict]
         summ = model.summary()
         rows.append({"sweep": group, "metric": metric, "form": form, "n": model.n, "r2": model.r2, "rss": model.rss,
                      "msr": model.msr, "identifiable": model.identifiable, "flags": "; ".join(model.flags),
-                     "params": json.dumps({k: (None if not model.identifiable else v) for k, v in model.params.items()}),
-                     "stderr": json.dumps({k: (None if not model.identifiable else v) for k, v in model.stderr.items()}),
+                     "params": json.dumps({k: (None if not model.identifiable else v)
+                                           for k, v in model.params.items()}),
+                     "stderr": json.dumps({k: (None if not model.identifiable else v)
+                                           for k, v in model.stderr.items()}),
                      "best_form": choice.winner.name, "why": choice.reason, "summary": json.dumps(summ, default=str)})
     return rows, fitted
 
@@ -118,9 +120,8 @@ def fit_sweep(df: pd.DataFrame, col: str, group: str) -> tuple[list[dict], dict]
 def run_regression_study(cfg: RegressionStudyConfig, out_dir: Path, *, config_path: str | None = None,
                          quiet: bool = False, **_options) -> Path:
     """Run the regressions study and write its outputs to ``out_dir``."""
-    from surrogates import GaussianProcess, latin_hypercube, percentage_reduction, sobol_indices
-
     from flipflow_opt.study.regression_report import write_regression_report
+    from surrogates import GaussianProcess, latin_hypercube, percentage_reduction, sobol_indices
 
     prog = Progress(total=5, quiet=quiet)
     design = cfg.machine.build_design()
@@ -137,7 +138,8 @@ def run_regression_study(cfg: RegressionStudyConfig, out_dir: Path, *, config_pa
         todo += sweep_designs(design, s.z_values, "z_x", "xi_x", s.xi_for_z)
     recs = evaluate_many(todo, processes=cfg.processes, quiet=quiet) if todo else []
     if sweep_xi is None:
-        sweep_xi = pd.DataFrame([{"xi_x": v, "z_x": s.z_for_xi, **r} for v, r in zip(s.xi_values, recs[: len(s.xi_values)])])
+        sweep_xi = pd.DataFrame([{"xi_x": v, "z_x": s.z_for_xi, **r}
+                                 for v, r in zip(s.xi_values, recs[: len(s.xi_values)])])
         recs = recs[len(s.xi_values):]
     if sweep_z is None:
         sweep_z = pd.DataFrame([{"xi_x": s.xi_for_z, "z_x": v, **r} for v, r in zip(s.z_values, recs)])
@@ -211,7 +213,8 @@ def run_regression_study(cfg: RegressionStudyConfig, out_dir: Path, *, config_pa
     return out_dir
 
 
-_LABEL = {"panel_max_displacement_m": ("max displacement [mm]", 1e3), "panel_max_velocity_m_s": ("max velocity [m/s]", 1.0),
+_LABEL = {"panel_max_displacement_m": ("max displacement [mm]", 1e3),
+          "panel_max_velocity_m_s": ("max velocity [m/s]", 1.0),
           "panel_max_acceleration_g": ("max acceleration [g]", 1.0), "panel_max_stress_pa": ("max stress [kPa]", 1e-3)}
 
 

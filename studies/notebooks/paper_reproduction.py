@@ -26,8 +26,10 @@
 # > and regression numbers at small settings are **not** the reproduction's results; the full-size
 # > figures and tables come from
 # >
-# > - `flipflow run studies/tang2020_body.toml` → `results/tang2020_body/` (Table 3, Figs 6–9; summary in `docs/body.md`),
-# > - `flipflow run studies/tang2020_panel.toml` → `results/tang2020_panel/` (calibration, Figs 10–12, sweeps; `docs/pipeline.md`),
+# > - `flipflow run studies/tang2020_body.toml` → `results/tang2020_body/` (Table 3, Figs 6–9; summary in
+# >   `docs/body.md`),
+# > - `flipflow run studies/tang2020_panel.toml` → `results/tang2020_panel/` (calibration, Figs 10–12, sweeps;
+# >   `docs/pipeline.md`),
 # > - `flipflow run studies/tang2020_regressions.toml` → `results/tang2020_regressions/` (eqs 30–34, Figs 13–15).
 
 # %% tags=["parameters"]
@@ -157,7 +159,7 @@ for src, mk in (("experiment", "o"), ("simulation", "s")):
 axes[0].set_xlabel("frequency [Hz]")
 axes[0].set_ylabel("steady x acceleration amplitude [g]")
 axes[0].legend(fontsize=7)
-for src, v in STEADY_PHASE_DEG.items():
+for v in STEADY_PHASE_DEG.values():
     axes[1].axhline(v, color="k", ls=":", lw=0.8)
 axes[1].set_xlabel("frequency [Hz]")
 axes[1].set_ylabel("phase difference |arg(X2/X1)| [deg]")
@@ -188,7 +190,8 @@ rows = [{"metric": m, "role": role, "model": rec[m], "paper": v, "error_pct": 10
         for m, v in group.items()]
 panel_table = pd.DataFrame(rows)
 print(panel_table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-print("(full size, 60 elements settled: 48.9 g, 106.1 kPa mid-span, 19.6 mm, 2.228 m/s, 737 kPa edge; docs/pipeline.md)")
+print("(full size, 60 elements settled: 48.9 g, 106.1 kPa mid-span, 19.6 mm, 2.228 m/s, 737 kPa edge; "
+      "docs/pipeline.md)")
 
 # %%
 fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
@@ -276,7 +279,8 @@ print(f"SUMMARY first_resonance_hz={first:.4f} paper_hz={first_paper:.4f} err_pc
 #
 # ```bash
 # flipflow run studies/tang2020_body.toml          # results/tang2020_body/: table3_*.csv, fig8/fig9, sweeps, report.md
-# flipflow run studies/tang2020_panel.toml         # results/tang2020_panel/: calibration, distributions, sweeps (about a minute)
+# flipflow run studies/tang2020_panel.toml         # results/tang2020_panel/: calibration, distributions, sweeps
+#                                                  # (about a minute)
 # flipflow run studies/tang2020_regressions.toml   # results/tang2020_regressions/: fits, sensitivity, DOE + GP + Sobol
 # ```
 #

@@ -1,0 +1,78 @@
+"""The problem hash that keys a stored optimisation study, by version.
+
+A study stores its hash and the hash version (``problem_hash_version``; absent: version 1, the studies
+stored before versions existed). Opening a study recomputes the hash of the config *by the stored study's
+version*, so a new version never orphans stored studies; new studies take :data:`PROBLEM_HASH_VERSION`.
+Add a version (and leave the earlier functions alone) whenever a new config option would change the hash
+of an unchanged problem.
+
+* **1** — the problem part of the config (machine incl. solver settings, design, objectives, constraints,
+  method without its budget, seed; robustness when set). Its special cases are frozen as they were, so that
+  it reproduces the hashes of the studies stored before versions existed exactly: the surrogate method's
+  options only for that method, ``prescreen`` only for pre-screened NSGA-II (as its value in force), every
+  other ``[method]`` option whatever the method.
+* **2** — the same problem part with ``[method]`` reduced to the method's name and the options that method
+  reads (:data:`flipflow_opt.optimise.samplers.METHOD_OPTIONS`, values in force), ``robustness`` always
+  present (``null`` without the table) and the version itself.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+from flipflow_opt.optimise.samplers import METHOD_OPTIONS
+
+PROBLEM_HASH_VERSION = 2
+PROBLEM_PARTS = ("machine", "design", "objectives", "constraints")
+
+
+def _digest(part: dict) -> str:
+    return hashlib.sha256(json.dumps(part, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+
+
+def problem_hash_v1(cfg) -> str:
+    """Version 1 (frozen; see the module docstring)."""
+    d = cfg.model_dump(mode="json")
+    d["method"].pop("n_trials", None)
+    if d["method"]["name"] != "surrogate":
+        for k in ("n_doe", "tolerance", "max_elasticity"):
+            d["method"].pop(k, None)
+    d["method"]["prescreen"] = cfg.prescreen()
+    if d["method"]["name"] != "nsga2" or d["method"]["prescreen"] == 1:
+        d["method"].pop("prescreen")
+    part = {k: d[k] for k in (*PROBLEM_PARTS, "method")}
+    part["seed"] = d["study"]["seed"]
+    if d.get("robustness") is not None:
+        part["robustness"] = d["robustness"]
+    return _digest(part)
+
+
+def problem_hash_v2(cfg) -> str:
+    """Version 2 (see the module docstring)."""
+    d = cfg.model_dump(mode="json")
+    spec = cfg.method_spec()
+    method = {"name": spec.name, **{k: getattr(spec, k) for k in METHOD_OPTIONS[spec.name]}}
+    part = {k: d[k] for k in PROBLEM_PARTS}
+    part.update(method=json.loads(json.dumps(method)), seed=d["study"]["seed"], robustness=d.get("robustness"),
+                hash_version=2)
+    return _digest(part)
+
+
+HASHES = {1: problem_hash_v1, 2: problem_hash_v2}
+
+
+def problem_hash(cfg, version: int = PROBLEM_HASH_VERSION) -> str:
+    """The problem hash of a config by ``version``."""
+    if version not in HASHES:
+        raise ValueError(f"problem hash version {version!r} is unknown to this version of flipflow-opt "
+                         f"(known: {sorted(HASHES)}); the study was stored by a newer one")
+    return HASHES[version](cfg)
+
+
+def stored_hash_version(study_user_attrs: dict) -> int:
+    """The hash version of a stored study (1 if it predates versions)."""
+    return int(study_user_attrs.get("problem_hash_version", 1))
+
+
+__all__ = ["HASHES", "PROBLEM_HASH_VERSION", "problem_hash", "stored_hash_version"]
