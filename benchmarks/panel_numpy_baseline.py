@@ -53,7 +53,7 @@ def wrap_numpy(a):
 def forces_numpy(x, y, vx, vy, prm, want_dt):
     """Nodal forces ``(fx, fy)``, stable step (or 0) and min element length (``kernel.forces``)."""
     n = x.size - 1
-    l0, mass, D, tau, ccar, c10, c01, state, t, E0, p, gx, gy, phiL, phiR = prm
+    l0, mass, D, tau, ccar, c10, c01, state, t, E0, p, gx, gy, phiL, phiR, kL, kR = prm
     cm = ccar * mass
     sfr = np.arange(n + 1) / n
     # self-weight and carrier damping relative to the straight line between the ends
@@ -91,7 +91,7 @@ def forces_numpy(x, y, vx, vy, prm, want_dt):
         th = np.concatenate(([phi[0] - phiL], phi[1:] - phi[:-1], [phiR - phi[-1]]))
         thd = np.concatenate(([phid[0]], phid[1:] - phid[:-1], [-phid[-1]]))
         kj = np.full(n + 1, D / l0)
-        kj[0] = kj[n] = 2.0 * D / l0
+        kj[0], kj[n] = kL, kR  # the clamps' end stiffnesses (2D/l0 for a rigid clamp)
         mom = kj * (wrap_numpy(th) + tau * thd)
         if want_dt:
             # interior node j: 8s on j, 4s on j ± 1; clamps: 2k/l² on the neighbouring free node

@@ -102,11 +102,14 @@ def test_the_problem_hash_of_a_stored_study_is_stable():
     """Studies stored by earlier versions must resume: the hash of the two-variable problem as computed at
     commit 9cd9479 (before the surrogate and robustness options existed)."""
     assert load_config(TWO).problem_hash(1) == "bf103bae0d27e047f4a44f720b06b9f3615af27e45cb6b3114cbfa347c8045fd"
+    # version 2 as introduced (studies stored by it must resume in later versions too)
+    assert load_config(TWO).problem_hash(2).startswith("4c596c7bc160")
 
 
 def test_a_study_keyed_by_hash_version_1_resumes_and_new_studies_use_the_latest(tmp_path):
     """A study stored before hash versions (no ``problem_hash_version``, a version-1 hash) is opened by its own
     version; a new study stores the latest; version 2 ignores the options a method does not read."""
+    from flipflow_opt.pipeline.version import MODEL_VERSION
     from flipflow_opt.study.config import parse_config
     from flipflow_opt.study.optimise_study import RunOptions, open_or_create
     from flipflow_opt.study.problem_hash import PROBLEM_HASH_VERSION
@@ -115,6 +118,7 @@ def test_a_study_keyed_by_hash_version_1_resumes_and_new_studies_use_the_latest(
     url = f"journal:{tmp_path / 'old' / 'study.journal'}"
     old = optuna.create_study(study_name="old", storage=open_storage(url), directions=["maximize"])
     old.set_user_attr("problem_hash", cfg.problem_hash(1))  # as stored by an earlier version
+    old.set_user_attr("model_version", MODEL_VERSION)  # (the model version is another check: its own test)
     _, study = open_or_create(cfg, tmp_path / "old", "old", RunOptions(storage=url))
     assert "problem_hash_version" not in study.user_attrs  # opened, not recreated
     changed = parse_config({**cfg.model_dump(mode="json"), "constraints": [
@@ -130,3 +134,8 @@ def test_a_study_keyed_by_hash_version_1_resumes_and_new_studies_use_the_latest(
     assert other.problem_hash(2) == cfg.problem_hash(2) and other.problem_hash(1) != cfg.problem_hash(1)
     data["method"]["n_startup_trials"] = 3  # read by TPE
     assert parse_config(data, "x").problem_hash(2) != cfg.problem_hash(2)
+    # a key added later changes neither version's hash while unset, and both when set
+    clamped = cfg.model_dump(mode="json")
+    clamped["machine"]["panel"]["left_clamp"] = {"angle_deg": 10.0}
+    c2 = parse_config(clamped, "clamped")
+    assert c2.problem_hash(1) != cfg.problem_hash(1) and c2.problem_hash(2) != cfg.problem_hash(2)

@@ -22,7 +22,12 @@ TWO = Path(__file__).resolve().parent / "data" / "two_variable.toml"
 FINGERPRINTS = {
     1: {"panel_max_acceleration_g": 38.1205268326301, "panel_max_stress_pa": 487844.196210536,
         "panel_max_displacement_m": 0.01768757864597887, "relative_displacement_x_m": 0.007890050072786663,
-        "floating_frame_acceleration_x_g": 5.018772397386746},
+        "floating_frame_acceleration_x_g": 5.018772397386746, "panel_mid_stress_pa": 97537.52632785842,
+        "panel_edge_stress_pa": 487844.196210536},
+    2: {"panel_max_acceleration_g": 38.1205268326301, "panel_max_stress_pa": 487844.196210536,
+        "panel_max_displacement_m": 0.01768757864597887, "relative_displacement_x_m": 0.007890050072786663,
+        "floating_frame_acceleration_x_g": 5.018772397386746, "panel_mid_stress_pa": 97094.92984895094,
+        "panel_edge_stress_pa": 487844.196210536},
 }
 
 

@@ -16,8 +16,8 @@ from flipflow_opt.panel.solver import (
     stable_step,
     static_equilibrium,
 )
-from flipflow_opt.panel.spec import PanelSpec, pressure_from_capacity
+from flipflow_opt.panel.spec import Clamp, PanelSpec, pressure_from_capacity
 
-__all__ = ["HarmonicEndMotion", "MooneyRivlin", "PanelResult", "PanelSpec", "SampledEndMotion", "SolverSettings",
-           "integrate_from_state", "strip_energy",
+__all__ = ["Clamp", "HarmonicEndMotion", "MooneyRivlin", "PanelResult", "PanelSpec", "SampledEndMotion",
+           "SolverSettings", "integrate_from_state", "strip_energy",
            "pressure_from_capacity", "simulate_panel", "stable_step", "static_equilibrium"]

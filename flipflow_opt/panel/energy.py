@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from flipflow_opt.panel.result import node_stiffness, turning_angles
 from flipflow_opt.panel.spec import PanelSpec
 
 
 def strip_energy(spec: PanelSpec, x, y, vx, vy) -> dict:
     """Energies per unit width [J/m] of states ``(..., n+1)``: ``kinetic`` (lumped masses, free nodes),
-    ``membrane`` (``Σ W(λ)·t·l0``), ``bending`` (``Σ ½·(D/ℓ_j)·θ_j²``), ``gravity`` (``−Σ m·g·r``) and
+    ``membrane`` (``Σ W(λ)·t·l0``), ``bending`` (``Σ ½·k_j·θ_j²``, the clamps' end stiffnesses at the
+    ends), ``gravity`` (``−Σ m·g·r``) and
     ``total``. Pressure is a follower load (not conservative) and is not included."""
     n = spec.n_elements
     l0 = spec.reference_length_m / n
@@ -19,12 +21,8 @@ def strip_energy(spec: PanelSpec, x, y, vx, vy) -> dict:
     dx, dy = np.diff(x, axis=-1), np.diff(y, axis=-1)
     lam = np.hypot(dx, dy) / l0
     mem = np.sum(spec.material.strain_energy(lam), axis=-1) * spec.thickness_m * l0
-    phi = np.arctan2(dy, dx)
-    zeros = np.zeros(phi.shape[:-1] + (1,))
-    theta = np.angle(np.exp(1j * np.diff(np.concatenate([zeros, phi, zeros], axis=-1), axis=-1)))
-    ell = np.full(n + 1, l0)
-    ell[[0, -1]] = 0.5 * l0
-    bend = 0.5 * spec.bending_stiffness * np.sum(theta**2 / ell, axis=-1)
+    theta = turning_angles(spec, x, y)
+    bend = 0.5 * np.sum(node_stiffness(spec) * theta**2, axis=-1)
     inc = np.radians(spec.incline_deg)
     gx, gy = -spec.gravity_m_s2 * np.sin(inc), -spec.gravity_m_s2 * np.cos(inc)
     grav = -m * np.sum(gx * x[..., 1:-1] + gy * y[..., 1:-1], axis=-1)

@@ -6,9 +6,10 @@ Per unit width, nodes ``0..N`` with positions ``(x, y)``; element ``e`` joins no
 - membrane: ``N_e = t·(P(λ_e) + E0·τ·λ̇_e)`` along the element, ``λ = l/l0`` (Kelvin–Voigt viscosity
   ``τ = η/ω_ref``);
 - bending (discrete elastica): turning angle ``θ_j`` at node j between neighbouring element directions
-  (at the clamps between the clamp direction, horizontal, and the end element); energy
-  ``Σ ½·(D/ℓ_j)·θ_j²`` with ``ℓ_j = l0`` inside and ``l0/2`` at the clamps; moments
-  ``M_j = (D/ℓ_j)·(θ_j + τ·θ̇_j)``;
+  (at the clamps between the clamp direction ``phiL``/``phiR`` and the end element); energy
+  ``Σ ½·k_j·θ_j²`` with ``k_j = D/l0`` inside and the clamp's end stiffness ``kL``/``kR`` at the ends
+  (``2D/l0`` for a rigid clamp, less for a finite rotational stiffness in series, 0 for a pin); moments
+  ``M_j = k_j·(θ_j + τ·θ̇_j)``;
 - follower pressure ``p`` on the upper face: ``p·(dy, −dx)/2`` on each node of an element;
 - self-weight ``m·g`` and a mass-proportional damping ``−c·m·(v − v_carrier)`` of the motion relative to
   the straight line between the ends.
@@ -77,7 +78,7 @@ def work_buffers(n_nodes):
 def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
     """Nodal forces (all nodes) into ``fx, fy``; returns ``(stable step or 0, min element length)``.
 
-    ``prm`` = (l0, mass, D, tau, c_carrier, c10, c01, state, t, E0, p, gx, gy, phiL, phiR);
+    ``prm`` = (l0, mass, D, tau, c_carrier, c10, c01, state, t, E0, p, gx, gy, phiL, phiR, kL, kR);
     ``work`` = :func:`work_buffers`. The carrier velocity is the straight-line interpolation of the
     end velocities ``v[0], v[n]``.
     """
@@ -147,11 +148,11 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
             if j == 0:
                 th = _wrap(phi[0] - phiL)
                 thd = phid[0]
-                kj = 2.0 * D / l0
+                kj = prm[15]
             elif j == n:
                 th = _wrap(phiR - phi[n - 1])
                 thd = -phid[n - 1]
-                kj = 2.0 * D / l0
+                kj = prm[16]
             else:
                 th = _wrap(phi[j] - phi[j - 1])
                 thd = phid[j] - phid[j - 1]

@@ -29,9 +29,10 @@ class PanelResult:
         ``max_deflection_m`` (normal to the chord between the ends, static sag included),
         ``max_displacement_m`` (from the static loaded shape), ``max_velocity_m_s``,
         ``max_acceleration_g`` (after the low-pass filter), ``max_acceleration_raw_g``,
-        ``max_stress_pa`` (von Mises at the surfaces incl. bending), ``mid_stress_pa`` (centre element),
-        ``edge_stress_pa`` (elements at the clamps), ``stress_range_pa`` (largest range over a cycle of the
-        axial surface stress), plus ``converged, period_multiple, steps, cycles, wall_time_s``.
+        ``max_stress_pa`` (von Mises at the surfaces incl. bending), ``mid_stress_pa`` (at the mid-span
+        section), ``edge_stress_pa`` (at the clamp sections, :func:`section_stresses`), ``stress_range_pa``
+        (largest range over a cycle of the axial surface stress), plus ``converged, period_multiple, steps,
+        cycles, wall_time_s``.
     nodes : pandas.DataFrame
         Per node along the mid-section: ``s_m`` (reference arc length), static shape, and envelopes
         ``max_deflection_m, max_displacement_m, max_velocity_m_s, max_acceleration_m_s2,
@@ -99,6 +100,40 @@ def _periodic_lowpass(sig, fs, cutoff, order):
     return sosfiltfilt(sos, tiled, axis=0)[n: 2 * n]
 
 
+def turning_angles(spec: PanelSpec, x, y) -> np.ndarray:
+    """Turning angles ``θ_j`` [rad] at the nodes ``(..., n+1)``: between neighbouring elements inside, between
+    the clamp's tangent and the end element at the ends (wrapped to ±π)."""
+    dx = np.diff(x, axis=-1)
+    dy = np.diff(y, axis=-1)
+    phi = np.arctan2(dy, dx)
+    phi_l, phi_r, _, _ = spec.clamp_geometry()
+    left = np.full(phi.shape[:-1] + (1,), phi_l)
+    right = np.full(phi.shape[:-1] + (1,), phi_r)
+    ext = np.concatenate([left, phi, right], axis=-1)
+    return np.angle(np.exp(1j * np.diff(ext, axis=-1)))
+
+
+def node_stiffness(spec: PanelSpec) -> np.ndarray:
+    """Rotational stiffness ``k_j`` [N·m/rad per m] of the discrete elastica's nodes: ``D/l0`` inside, the
+    clamps' end stiffnesses at the ends (the kernel's)."""
+    n = spec.n_elements
+    l0 = spec.reference_length_m / n
+    _, _, k_l, k_r = spec.clamp_geometry()
+    k = np.full(n + 1, spec.bending_stiffness / l0)
+    k[0], k[-1] = k_l, k_r
+    return k
+
+
+def nodal_curvature(spec: PanelSpec, x, y) -> np.ndarray:
+    """Curvature ``κ_j = M_j/D = k_j·θ_j/D`` [1/m] at the nodes (0 without bending): inside ``θ_j/l0``; at a
+    clamp the clamp moment over D (``θ/(l0/2)`` for a rigid clamp, 0 for a pin)."""
+    theta = turning_angles(spec, x, y)
+    d = spec.bending_stiffness
+    if d <= 0.0:
+        return np.zeros_like(theta)
+    return theta * node_stiffness(spec) / d
+
+
 def surface_stresses(spec: PanelSpec, x, y):
     """Von Mises and axial Cauchy stress [Pa] at both surfaces of every element, shapes
     ``(..., n_elements, 4)`` (two surfaces × the element's two end nodes), for positions ``(..., n+1)``."""
@@ -108,13 +143,7 @@ def surface_stresses(spec: PanelSpec, x, y):
     dx = np.diff(x, axis=-1)
     dy = np.diff(y, axis=-1)
     lam = np.hypot(dx, dy) / l0
-    phi = np.arctan2(dy, dx)
-    zeros = np.zeros(phi.shape[:-1] + (1,))
-    ext = np.concatenate([zeros, phi, zeros], axis=-1)  # clamp directions 0 at both ends
-    theta = np.angle(np.exp(1j * np.diff(ext, axis=-1)))  # (…, n+1), wrapped
-    ell = np.full(n + 1, l0)
-    ell[[0, -1]] = 0.5 * l0
-    kappa = theta / ell if spec.bending else np.zeros_like(theta)
+    kappa = nodal_curvature(spec, x, y)
     h = 0.5 * spec.thickness_m
     cols = []
     for kap in (kappa[..., :-1], kappa[..., 1:]):
@@ -123,6 +152,21 @@ def surface_stresses(spec: PanelSpec, x, y):
     lam_s = np.stack(cols, axis=-1)
     s1, _ = mat.cauchy_stress(lam_s)
     return mat.von_mises(lam_s), s1
+
+
+def section_stresses(vm) -> tuple[float, float]:
+    """Peak von Mises stress [Pa] at two fixed sections, from ``surface_stresses``' ``(time, n, 4)`` array
+    (columns: left node +h, −h; right node +h, −h of each element): **mid-span** (node n/2 for even n, the
+    mean of the two elements meeting there; the centre element's two nodes for odd n) and the **clamp
+    sections** (the end elements at their clamp nodes, where the clamp moment acts; the larger of the two
+    ends). Both are sections of the strip, not elements, so they converge as the mesh is refined."""
+    n = vm.shape[-2]
+    if n % 2 == 0:
+        mid = 0.5 * (vm[..., n // 2 - 1, 2:].max(axis=-1) + vm[..., n // 2, :2].max(axis=-1))
+    else:
+        mid = vm[..., n // 2, :].max(axis=-1)
+    edge = np.maximum(vm[..., 0, :2].max(axis=-1), vm[..., n - 1, 2:].max(axis=-1))
+    return float(mid.max()), float(edge.max())
 
 
 def build_result(spec, motion, settings, xs, ys, rec, nrec, peak_a, peak_v, t_start, duration, period, *, converged,
@@ -171,7 +215,7 @@ def build_result(spec, motion, settings, xs, ys, rec, nrec, peak_a, peak_v, t_st
     })
     elements = pd.DataFrame({"s_mid_m": 0.5 * (s[:-1] + s[1:]), "max_stress_pa": vm_el,
                              "min_axial_stress_pa": s1_min, "max_axial_stress_pa": s1_max, "stress_range_pa": srange})
-    mid = [n // 2] if n % 2 else [n // 2 - 1, n // 2]
+    mid_vm, edge_vm = section_stresses(vm)
     summary = {
         "max_deflection_m": float(nodes["max_deflection_m"].max()),
         "max_displacement_m": float(nodes["max_displacement_m"].max()),
@@ -179,8 +223,8 @@ def build_result(spec, motion, settings, xs, ys, rec, nrec, peak_a, peak_v, t_st
         "max_acceleration_g": float(nodes["max_acceleration_g"].max()),
         "max_acceleration_raw_g": float(nodes["max_acceleration_raw_g"].max()),
         "max_stress_pa": float(vm_el.max()),
-        "mid_stress_pa": float(np.mean(vm_el[mid])),
-        "edge_stress_pa": float(max(vm_el[0], vm_el[-1])),
+        "mid_stress_pa": mid_vm,
+        "edge_stress_pa": edge_vm,
         "stress_range_pa": float(srange.max()),
         "converged": bool(converged), "period_multiple": period_multiple, "steps": int(steps), "cycles": int(cycles),
         "wall_time_s": float(wall_time_s),

@@ -112,10 +112,11 @@ def kernel_parameters(spec: PanelSpec) -> np.ndarray:
     w_ref = 2 * math.pi * spec.damping_ref_hz
     inc = math.radians(spec.incline_deg)
     g = spec.gravity_m_s2
+    phi_l, phi_r, k_l, k_r = spec.clamp_geometry()
     return np.array([
         l0, spec.mass_per_area * l0, spec.bending_stiffness, spec.loss_factor / w_ref,
         2.0 * spec.carrier_damping_ratio * w_ref, m.C10, m.C01, m.state_code, spec.thickness_m,
-        m.initial_modulus, spec.pressure_pa, -g * math.sin(inc), -g * math.cos(inc), 0.0, 0.0,
+        m.initial_modulus, spec.pressure_pa, -g * math.sin(inc), -g * math.cos(inc), phi_l, phi_r, k_l, k_r,
     ])
 
 

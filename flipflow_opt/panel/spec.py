@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from flipflow_opt._validation import ParameterError, check_int_range, check_nonnegative, check_positive, check_range
@@ -24,6 +25,48 @@ def pressure_from_capacity(capacity_t_h: float, screen_area_m2: float, residence
     check_nonnegative("collision_acceleration_m_s2", collision_acceleration_m_s2)
     mass = capacity_t_h * 1000.0 / 3600.0 * residence_s
     return mass * (g_m_s2 + collision_acceleration_m_s2) / screen_area_m2
+
+
+@dataclass(frozen=True)
+class Clamp:
+    """How one end of the panel is held in its beam profile.
+
+    Parameters
+    ----------
+    angle_deg : float
+        Direction of the clamp's tangent [deg], positive inclined *down into the span* at either end (so a
+        symmetric installation has equal angles at both ends); 0 is horizontal. Within ±89°.
+    rotational_stiffness : float
+        Rotational stiffness of the clamp [N·m/rad per m of width]; ``inf`` is a rigid clamp, 0 a pin.
+        The clamp acts in series with the half element next to it (``1/k = l0/(2D) + 1/k_r``), so ``inf``
+        reproduces the rigid clamp of the discrete elastica and 0 the pinned end.
+    """
+
+    angle_deg: float = 0.0
+    rotational_stiffness: float = math.inf
+
+    def __post_init__(self):
+        check_range("angle_deg", self.angle_deg, -89.0, 89.0)
+        k = self.rotational_stiffness
+        if isinstance(k, bool) or not isinstance(k, (int, float)) or math.isnan(k) or k < 0:
+            raise ParameterError("rotational_stiffness", k, ">= 0 [N·m/rad per m] (inf: rigid)")
+
+    @property
+    def rigid(self) -> bool:
+        """Whether the clamp is rigid (infinite rotational stiffness)."""
+        return math.isinf(self.rotational_stiffness)
+
+    def end_stiffness(self, bending_stiffness: float, l0: float) -> float:
+        """Rotational stiffness of the end node of the discrete elastica [N·m/rad per m]: the clamp in series
+        with the half element ``2D/l0`` (0 without bending)."""
+        if bending_stiffness <= 0.0:
+            return 0.0
+        half = 2.0 * bending_stiffness / l0
+        if self.rigid:
+            return half
+        if self.rotational_stiffness == 0.0:
+            return 0.0
+        return 1.0 / (1.0 / half + 1.0 / self.rotational_stiffness)
 
 
 @dataclass(frozen=True)
@@ -67,6 +110,9 @@ class PanelSpec:
         Reference frequency of both damping parameters [Hz] (13).
     bending : bool
         Include the bending stiffness ``D = E0·t³/12`` (True); False gives a pure membrane (tests).
+    left_clamp, right_clamp : Clamp
+        How the ends are held: the left end on the fixed-frame beam, the right one on the floating-frame
+        beam (default: rigid and horizontal, the first round's model; see :class:`Clamp`).
     """
 
     span_m: float = 0.30
@@ -82,6 +128,8 @@ class PanelSpec:
     carrier_damping_ratio: float = 0.05
     damping_ref_hz: float = 13.0
     bending: bool = True
+    left_clamp: Clamp = field(default_factory=Clamp)
+    right_clamp: Clamp = field(default_factory=Clamp)
 
     def __post_init__(self):
         check_positive("span_m", self.span_m)
@@ -101,6 +149,9 @@ class PanelSpec:
         check_positive("damping_ref_hz", self.damping_ref_hz)
         if not isinstance(self.bending, bool):
             raise ParameterError("bending", self.bending, "True or False")
+        for name in ("left_clamp", "right_clamp"):
+            if not isinstance(getattr(self, name), Clamp):
+                raise ParameterError(name, getattr(self, name), "a Clamp")
 
     @property
     def reference_length_m(self) -> float:
@@ -116,3 +167,12 @@ class PanelSpec:
     def bending_stiffness(self) -> float:
         """Bending stiffness per unit width ``E0·t³/12`` [N·m] (0 without bending)."""
         return self.material.initial_modulus * self.thickness_m**3 / 12.0 if self.bending else 0.0
+
+    def clamp_geometry(self) -> tuple[float, float, float, float]:
+        """``(phi_left, phi_right, k_left, k_right)``: the clamp tangent directions [rad] along the strip
+        (left to right) and the rotational stiffnesses of the end nodes [N·m/rad per m]
+        (:meth:`Clamp.end_stiffness`)."""
+        l0 = self.reference_length_m / self.n_elements
+        d = self.bending_stiffness
+        return (-math.radians(self.left_clamp.angle_deg), math.radians(self.right_clamp.angle_deg),
+                self.left_clamp.end_stiffness(d, l0), self.right_clamp.end_stiffness(d, l0))

@@ -11,11 +11,15 @@ History:
 
 * 1 — the one-way pipeline of the first round (discrete-elastica panel, horizontal clamps, periodicity
   checked over one and two periods). Studies stored before model versions existed were made by it.
+* 2 — the panel's mid-span and edge stresses at fixed sections (the mid-span node, the clamp sections)
+  instead of the centre element and the elements next to the clamps; clamps may be inclined or have a
+  finite rotational stiffness (default unchanged: rigid, horizontal). At the fingerprint design the
+  mid-span stress moved −0.45 %, nothing else.
 """
 
 from __future__ import annotations
 
-MODEL_VERSION = 1
+MODEL_VERSION = 2
 
 #: the version of a stored study that predates the ``model_version`` attribute
 UNVERSIONED = 1

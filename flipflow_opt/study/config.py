@@ -110,6 +110,22 @@ class ExciterConfig(ConfigModel):
         return Exciter(m0e=self.m0e, force_n=self.force_n)
 
 
+class ClampConfig(ConfigModel):
+    """``[machine.panel.left_clamp]`` / ``right_clamp``: how a panel end is held (see ``Clamp``)."""
+
+    angle_deg: float = 0.0
+    rotational_stiffness: float | None = None  # [N·m/rad per m of width]; absent: rigid
+
+    def build(self):
+        """The panel's ``Clamp`` (raises ParameterError with the field name)."""
+        import math
+
+        from flipflow_opt.panel.spec import Clamp
+
+        k = math.inf if self.rotational_stiffness is None else self.rotational_stiffness
+        return Clamp(angle_deg=self.angle_deg, rotational_stiffness=k)
+
+
 class PanelConfig(ConfigModel):
     """``[machine.panel]``: overrides of :class:`PanelSpec` (defaults: ``Design.from_paper()``'s panel)."""
 
@@ -125,10 +141,19 @@ class PanelConfig(ConfigModel):
     carrier_damping_ratio: float | None = None
     damping_ref_hz: float | None = None
     bending: bool | None = None
+    left_clamp: ClampConfig | None = None
+    right_clamp: ClampConfig | None = None
 
     def overrides(self) -> dict:
-        """The fields that are set."""
-        return {k: v for k, v in self if v is not None}
+        """The fields that are set (clamp tables as ``Clamp`` objects)."""
+        out = {k: v for k, v in self if v is not None}
+        for name in ("left_clamp", "right_clamp"):
+            if name in out:
+                try:
+                    out[name] = out[name].build()
+                except ParameterError as err:
+                    raise err.prefixed(name) from None
+        return out
 
 
 class SolverConfig(ConfigModel):

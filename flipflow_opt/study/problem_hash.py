@@ -13,7 +13,10 @@ of an unchanged problem.
   other ``[method]`` option whatever the method.
 * **2** — the same problem part with ``[method]`` reduced to the method's name and the options that method
   reads (:data:`flipflow_opt.optimise.samplers.METHOD_OPTIONS`, values in force), ``robustness`` always
-  present (``null`` without the table) and the version itself.
+  present (``null`` without the table), the version itself, and every unset (``None``) key of the other
+  parts left out — so a new optional config key never changes the hash of a problem that does not set it.
+
+Version 1 also leaves out the keys added after it while they are unset (:data:`AFTER_V1`).
 """
 
 from __future__ import annotations
@@ -25,6 +28,27 @@ from flipflow_opt.optimise.samplers import METHOD_OPTIONS
 
 PROBLEM_HASH_VERSION = 2
 PROBLEM_PARTS = ("machine", "design", "objectives", "constraints")
+#: config keys added after hash version 1, left out of its hash while unset (so that it stays frozen)
+AFTER_V1 = (("machine", "panel", "left_clamp"), ("machine", "panel", "right_clamp"))
+
+
+def _drop_unset(d: dict, paths) -> dict:
+    for path in paths:
+        node = d
+        for key in path[:-1]:
+            node = node.get(key, {})
+        if node.get(path[-1], 0) is None:
+            del node[path[-1]]
+    return d
+
+
+def _pruned(obj):
+    """``obj`` without the keys whose value is None (an unset optional key is the default problem)."""
+    if isinstance(obj, dict):
+        return {k: _pruned(v) for k, v in obj.items() if v is not None}
+    if isinstance(obj, list):
+        return [_pruned(v) for v in obj]
+    return obj
 
 
 def _digest(part: dict) -> str:
@@ -33,7 +57,7 @@ def _digest(part: dict) -> str:
 
 def problem_hash_v1(cfg) -> str:
     """Version 1 (frozen; see the module docstring)."""
-    d = cfg.model_dump(mode="json")
+    d = _drop_unset(cfg.model_dump(mode="json"), AFTER_V1)
     d["method"].pop("n_trials", None)
     if d["method"]["name"] != "surrogate":
         for k in ("n_doe", "tolerance", "max_elasticity"):
@@ -53,7 +77,7 @@ def problem_hash_v2(cfg) -> str:
     d = cfg.model_dump(mode="json")
     spec = cfg.method_spec()
     method = {"name": spec.name, **{k: getattr(spec, k) for k in METHOD_OPTIONS[spec.name]}}
-    part = {k: d[k] for k in PROBLEM_PARTS}
+    part = {k: _pruned(d[k]) for k in PROBLEM_PARTS}
     part.update(method=json.loads(json.dumps(method)), seed=d["study"]["seed"], robustness=d.get("robustness"),
                 hash_version=2)
     return _digest(part)
