@@ -25,10 +25,11 @@ def test_paper_design_evaluates_to_finite_metrics():
     assert rec["status"] == "ok"
     assert list(rec) == list(METRICS)
     for k, v in rec.items():
-        if k in ("status", "panel_converged", "panel_period_multiple"):
+        if k in ("status", "panel_converged", "panel_period_multiple", "panel_orbit"):
             continue
         assert v is not None and math.isfinite(v), k
     assert rec["panel_edge_stress_pa"] >= rec["panel_mid_stress_pa"] > 0
+    assert rec["panel_orbit"] == f"period-{rec['panel_period_multiple']}"
     assert rec["r1x_n_s_m"] == pytest.approx(10.0 * rec["r2x_n_s_m"])
 
 

@@ -20,8 +20,10 @@ class PanelResult:
     """Result of :func:`simulate_panel`.
 
     ``status`` is ``"ok"`` or ``"failed: <cause>"`` (then ``summary`` values are None and the tables
-    empty). ``converged`` is False when the cycle cap was hit without a periodic steady state (the
-    numbers then describe the last two periods and must be treated with care).
+    empty). ``orbit`` is ``"period-k"`` when the run settled on an orbit of k excitation periods (then
+    ``converged`` and ``period_multiple = k``; the outputs are over the whole orbit), ``"unsettled"`` when
+    the cycle cap was hit first (the numbers then describe the last two periods and must be treated with
+    care), ``"unchecked"`` for a fixed number of cycles, None for a failed run.
 
     Attributes
     ----------
@@ -54,6 +56,7 @@ class PanelResult:
     dt_s: float | None = None
     info: dict = field(default_factory=dict, repr=False)
     history: dict = field(default_factory=dict, repr=False)
+    orbit: str | None = None
 
     @property
     def ok(self) -> bool:
@@ -64,7 +67,8 @@ class PanelResult:
 def failed_result(spec: PanelSpec, cause: str, *, steps: int, cycles: int, wall_time_s: float) -> PanelResult:
     """A failed run: the cause, no numbers."""
     summary = {k: None for k in SUMMARY_KEYS}
-    summary.update(converged=False, period_multiple=None, steps=steps, cycles=cycles, wall_time_s=wall_time_s)
+    summary.update(converged=False, period_multiple=None, orbit=None, steps=steps, cycles=cycles,
+                   wall_time_s=wall_time_s)
     return PanelResult(status=f"failed: {cause}", converged=False, period_multiple=None, summary=summary,
                        nodes=pd.DataFrame(), elements=pd.DataFrame(), steps=steps, cycles=cycles,
                        wall_time_s=wall_time_s)
@@ -170,7 +174,7 @@ def section_stresses(vm) -> tuple[float, float]:
 
 
 def build_result(spec, motion, settings, xs, ys, rec, nrec, peak_a, peak_v, t_start, duration, period, *, converged,
-                 period_multiple,
+                 period_multiple, orbit=None,
                  steps, cycles, wall_time_s, dt_s, n_halvings, min_stable_dt_s, static_residual, static_steps,
                  stable_dt_static_s) -> PanelResult:
     """Envelopes and summary from the recorded steps."""
@@ -226,7 +230,8 @@ def build_result(spec, motion, settings, xs, ys, rec, nrec, peak_a, peak_v, t_st
         "mid_stress_pa": mid_vm,
         "edge_stress_pa": edge_vm,
         "stress_range_pa": float(srange.max()),
-        "converged": bool(converged), "period_multiple": period_multiple, "steps": int(steps), "cycles": int(cycles),
+        "converged": bool(converged), "period_multiple": period_multiple, "orbit": orbit, "steps": int(steps),
+        "cycles": int(cycles),
         "wall_time_s": float(wall_time_s),
     }
     info = {"dt_s": dt_s, "n_halvings": n_halvings, "min_stable_dt_s": min_stable_dt_s,
@@ -236,4 +241,4 @@ def build_result(spec, motion, settings, xs, ys, rec, nrec, peak_a, peak_v, t_st
     history = {"t_s": rt.copy(), "x_m": rx.copy(), "y_m": ry.copy()}
     return PanelResult(status="ok", converged=bool(converged), period_multiple=period_multiple, summary=summary,
                        nodes=nodes, elements=elements, steps=int(steps), cycles=int(cycles),
-                       wall_time_s=float(wall_time_s), dt_s=dt_s, info=info, history=history)
+                       wall_time_s=float(wall_time_s), dt_s=dt_s, info=info, history=history, orbit=orbit)

@@ -2,11 +2,12 @@
 
 Sequence: static loaded equilibrium (dynamic relaxation with kinetic damping, ends at rest), run-in
 from it with the end motion ramped in over ``ramp_cycles`` (``½(1 − cos πt/T_r)``), periods of the
-excitation until the state at a period boundary repeats the state one period earlier (period multiple 1)
-or two periods earlier (multiple 2) within ``steady_tol`` on ``confirm`` consecutive boundaries, then
-``multiple`` recorded periods for the outputs. The step is ``T/n`` and is halved whenever it exceeds
-``safety`` × the stable limit of the current state (re-estimated every step), so it is never above
-the limit and the period boundaries stay exact.
+excitation until the state at a period boundary repeats the state k periods earlier, for some
+k = 1 … ``max_period``, within ``steady_tol`` on ``confirm`` consecutive boundaries (the smallest such k
+is the orbit's period: ``orbit = "period-k"``), then the k recorded periods of the whole orbit for the
+outputs. A run that reaches ``max_cycles`` first is ``"unsettled"`` (its last two periods are recorded).
+The step is ``T/n`` and is halved whenever it exceeds ``safety`` × the stable limit of the current state
+(re-estimated every step), so it is never above the limit and the period boundaries stay exact.
 """
 
 from __future__ import annotations
@@ -49,6 +50,9 @@ class SolverSettings:
         Relative tolerance of the periodicity check on positions and velocities (1e-4).
     confirm : int
         Consecutive period boundaries that must pass the check (2).
+    max_period : int
+        Longest orbit looked for, in excitation periods (8): snapping panels settle on period-2, 4 and 8
+        orbits; the smallest period that passes the check is the orbit's.
     n_cycles : int, optional
         Run exactly this many periods (no steady-state detection; the last one is recorded).
     filter_hz, filter_order : float, int
@@ -71,6 +75,7 @@ class SolverSettings:
     max_cycles: int = 200
     steady_tol: float = 1e-4
     confirm: int = 2
+    max_period: int = 8
     n_cycles: int | None = None
     filter_hz: float = 400.0
     filter_order: int = 4
@@ -88,6 +93,7 @@ class SolverSettings:
         check_int_range("max_cycles", self.max_cycles, 3, 100_000)
         check_positive("steady_tol", self.steady_tol)
         check_int_range("confirm", self.confirm, 1, 100)
+        check_int_range("max_period", self.max_period, 1, 64)
         if self.n_cycles is not None:
             check_int_range("n_cycles", self.n_cycles, 1, 100_000)
         check_positive("filter_hz", self.filter_hz)
@@ -227,9 +233,10 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     dummy1 = np.zeros(1)
     dummy2 = np.zeros((1, 1))
     no_record = (False, 1.0, dummy1, dummy2, dummy2, dummy2, dummy2, dummy2, dummy2, dummy1, dummy1)
-    snaps = deque(maxlen=3)
-    passes = {1: 0, 2: 0}
-    err_prev = {1: None, 2: None}
+    periods = range(1, settings.max_period + 1)
+    snaps = deque(maxlen=settings.max_period + 1)
+    passes = dict.fromkeys(periods, 0)
+    err_prev = dict.fromkeys(periods)
     converged, multiple, steps, k = False, None, 0, 0
     fixed = settings.n_cycles
     cap_cycles = fixed if fixed is not None else settings.max_cycles
@@ -263,21 +270,25 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
         scale = max(np.max(np.abs(snap[: 2 * x.size] - np.concatenate([xs, ys]))), 1e-12)
         scale_v = max(np.max(np.abs(snap[2 * x.size:])), 1e-12)
         errs = {}
-        for m in (1, 2):
+        for m in periods:
             if len(snaps) > m:
                 d = snap - snaps[-1 - m]
                 errs[m] = max(np.max(np.abs(d[: 2 * x.size])) / scale, np.max(np.abs(d[2 * x.size:])) / scale_v)
+        oks = {}
         for m, err in errs.items():
             prev = err_prev[m]
             # a contracting difference (ratio rho) is still err·rho/(1 − rho) away from the limit cycle
             rho = err / prev if prev else 0.0
             tail = err * rho / (1.0 - rho) if rho < 1.0 else np.inf
-            ok = err < settings.steady_tol and tail < settings.steady_tol
-            if m == 2 and 1 in errs and err_prev[1] and errs[1] < 0.95 * err_prev[1]:
-                ok = False  # the one-period difference is still shrinking: not a period-2 state
-            passes[m] = passes[m] + 1 if ok else 0
-            err_prev[m] = err
-        for m in (1, 2):
+            oks[m] = err < settings.steady_tol and tail < settings.steady_tol
+        for m in errs:
+            # the difference over a divisor of m still shrinking: the state is closing in on that shorter orbit
+            if oks[m] and any(m % d == 0 and err_prev[d] and errs[d] < 0.95 * err_prev[d]
+                              for d in range(1, m) if d in errs):
+                oks[m] = False
+            passes[m] = passes[m] + 1 if oks[m] else 0
+            err_prev[m] = errs[m]
+        for m in periods:
             if passes[m] >= settings.confirm:
                 converged, multiple = True, m
                 break
@@ -297,9 +308,10 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
         return fail(code)
     if fixed is not None:
         converged, multiple = False, None
+    orbit = "unchecked" if fixed is not None else (f"period-{multiple}" if converged else "unsettled")
     return build_result(spec, motion, settings, xs, ys, rec, nrec, np.sqrt(peaks[0]), np.sqrt(peaks[1]), t_start,
                         n_record * period, period,
-                        converged=converged, period_multiple=multiple, steps=steps, cycles=k,
+                        converged=converged, period_multiple=multiple, orbit=orbit, steps=steps, cycles=k,
                         wall_time_s=time.perf_counter() - t_wall, dt_s=dt, n_halvings=int(state[2]),
                         min_stable_dt_s=float(state[3]), static_residual=res, static_steps=static_steps,
                         stable_dt_static_s=dtc0)

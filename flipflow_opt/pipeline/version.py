@@ -13,8 +13,11 @@ History:
   checked over one and two periods). Studies stored before model versions existed were made by it.
 * 2 — the panel's mid-span and edge stresses at fixed sections (the mid-span node, the clamp sections)
   instead of the centre element and the elements next to the clamps; clamps may be inclined or have a
-  finite rotational stiffness (default unchanged: rigid, horizontal). At the fingerprint design the
-  mid-span stress moved −0.45 %, nothing else.
+  finite rotational stiffness (default unchanged: rigid, horizontal); periodic orbits of up to 8
+  excitation periods are found and recorded whole (the first round looked for 1 and 2 only, and reported
+  the last two periods of longer orbits as unsettled). At the fingerprint design (a fixed number of
+  cycles) the mid-span stress moved −0.45 %, nothing else; at the calibrated machine with ξ = 0.03 the
+  peak acceleration is 139.65 g on its period-4 orbit (the first round: 111.7 g, unsettled).
 """
 
 from __future__ import annotations

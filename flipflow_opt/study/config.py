@@ -165,6 +165,7 @@ class SolverConfig(ConfigModel):
     max_cycles: int | None = None
     steady_tol: float | None = None
     confirm: int | None = None
+    max_period: int | None = None
     filter_hz: float | None = None
     filter_order: int | None = None
     record_hz: float | None = None

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from flipflow_opt.reference import PANEL_REDUCTION_PCT
-from flipflow_opt.study.plots import markdown_table
+from flipflow_opt.study.plots import markdown_table, orbit_of, orbit_table
 
 _SENS = ["panel_max_displacement_m", "panel_max_velocity_m_s", "panel_max_acceleration_g", "panel_max_stress_pa",
          "panel_mid_stress_pa", "panel_edge_stress_pa"]
@@ -126,6 +126,9 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
         f"- Sweep points that failed: {n_failed}; that did not settle to a periodic state: {n_unsettled} (marked in "
         "the figures, left out of the reductions above). The sweeps set the y groups equal to the x ones "
         "(ξy = ξx, zy = zx, as the paper's working condition).", "",
+        "Orbit of every sweep point (`period-k`: settled on an orbit of k excitation periods, its peaks taken over "
+        "the whole orbit; `unsettled`: the cycle cap came first):", "",
+        orbit_table(sweep_xi, "xi_x"), "", orbit_table(sweep_z, "z_x"), "",
         "## Operating frequency", "",
         "The steady response is very sensitive to the operating frequency between the fixed frame's "
         "anti-resonance (~12.5 Hz) and the second mode (~13.7 Hz):", "",
@@ -134,7 +137,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
                          "phase [deg]": _fmt(r["phase_difference_x_deg"]),
                          "panel acc. [g]": _fmt(r["panel_max_acceleration_g"]),
                          "panel max stress [kPa]": _fmt(r["panel_max_stress_pa"], 1e-3),
-                         "settled": r["panel_converged"]} for r in freq.to_dict("records")]), "",
+                         "orbit": orbit_of(r)} for r in freq.to_dict("records")]), "",
         "## Figures", "", *[f"- `{n}.png` / `{n}.svg`" for n in figures], "",
     ]
     (stage / "report.md").write_text("\n".join(lines), encoding="utf-8")

@@ -75,6 +75,31 @@ def spectra(spectra_by_label: dict, title: str, f_max_hz: float = 30.0, marks_hz
     return fig
 
 
+def orbit_of(row) -> str:
+    """The panel orbit of a record or table row (``panel_orbit``; from ``panel_converged`` and
+    ``panel_period_multiple`` for tables written before that column existed; ``failed`` for a failed run)."""
+    if str(row.get("status", "ok")) != "ok":
+        return "failed"
+    orbit = row.get("panel_orbit")
+    if isinstance(orbit, str) and orbit:
+        return orbit
+    if str(row.get("panel_converged")) == "True":
+        m = row.get("panel_period_multiple")
+        return f"period-{int(float(m))}" if m is not None and str(m) != "nan" else "settled"
+    return "unsettled"
+
+
+def orbit_table(df, col: str) -> str:
+    """Markdown table of each sweep point's orbit: the swept value, the orbit, acceleration and stress."""
+    rows = [{col: r[col], "orbit": orbit_of(r),
+             "panel acc. [g]": (f"{float(r['panel_max_acceleration_g']):.4g}"
+                                if str(r.get("status")) == "ok" else "—"),
+             "panel max stress [kPa]": (f"{float(r['panel_max_stress_pa']) / 1e3:.4g}"
+                                        if str(r.get("status")) == "ok" else "—")}
+            for r in df.sort_values(col).to_dict("records")]
+    return markdown_table(rows)
+
+
 def markdown_table(rows: list[dict], columns: list[str] | None = None, fmt: str = "{:.4g}") -> str:
     """A GitHub-markdown table of ``rows`` (numbers formatted with ``fmt``)."""
     if not rows:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from flipflow_opt.study.plots import markdown_table
+from flipflow_opt.study.plots import markdown_table, orbit_table
 
 
 def _coef_text(row) -> str:
@@ -35,7 +35,8 @@ def write_regression_report(stage: Path, *, cfg, rows, sens_rows, reused, doe, f
              "centred, scaled x. `best form` is the AICc ranking over all candidate forms (with cross-validation "
              "when n ≥ 10). Coefficients are shown only where the data identify them. The fits use every run that "
              f"did not fail (ξ sweep: {_counts(sweep_xi)}; z sweep: {_counts(sweep_z)}); a run that did not settle "
-             "to a periodic state reports the maxima of its last two periods, so its point is noisier.", "",
+             "to a periodic state reports the maxima of its last two periods, so its point is noisier. The orbit "
+             "of every sweep point:", "", orbit_table(sweep_xi, "xi_x"), "", orbit_table(sweep_z, "z_x"), "",
              markdown_table([{"sweep": r["sweep"], "metric": r["metric"], "form": r["form"], "n": r["n"],
                               "R²": r["r2"], "RSS": r["rss"], "MSR": r["msr"], "coefficients": _coef_text(r),
                               "best form": r["best_form"]} for r in rows]), "",
