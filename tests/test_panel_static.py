@@ -134,3 +134,23 @@ def test_prestretch_no_load_is_straight_with_uniform_stretch(slack, bending):
     # surface stress = the uniaxial-strip law at that stretch, no bending part
     vm, _ = surface_stresses(spec, x, y)
     np.testing.assert_allclose(vm, float(spec.material.von_mises(SPAN / (SPAN + slack))), rtol=1e-9)
+
+
+def test_static_solve_on_fine_meshes():
+    """480 and 1000 elements solve (mesh sequencing from a 60-element shape, a tolerance at the rounding
+    floor of the mesh) to the same mid-span sag as 240 elements within 0.1 %, in Newton steps."""
+    from flipflow_opt.panel.solver import static_roundoff_floor
+
+    sag = {}
+    for n in (240, 480, 1000):
+        spec = PanelSpec(n_elements=n)
+        x, y, res, steps = static_equilibrium(spec)
+        assert np.all(np.isfinite(x)) and steps < 100
+        sag[n] = -float(np.interp(0.5 * spec.span_m, x, y))
+    assert sag[480] == pytest.approx(sag[240], rel=1e-3) and sag[1000] == pytest.approx(sag[480], rel=1e-3)
+    assert static_roundoff_floor(PanelSpec(n_elements=1000)) > 30 * static_roundoff_floor(PanelSpec(n_elements=240))
+
+
+def test_a_non_finite_static_state_is_reported_as_such():
+    with pytest.raises(FloatingPointError, match="non-finite"):
+        static_equilibrium(PanelSpec(thickness_m=1e-5))

@@ -135,13 +135,48 @@ def initial_guess(spec: PanelSpec) -> tuple[np.ndarray, np.ndarray]:
     return x, -4.0 * f * xi * (1.0 - xi)
 
 
+#: meshes finer than this start Newton from the static shape of a mesh of COARSE_STATIC_ELEMENTS, interpolated
+FINE_STATIC_ELEMENTS = 120
+COARSE_STATIC_ELEMENTS = 60
+
+
+def _coarse_start(spec: PanelSpec, settings) -> tuple[np.ndarray, np.ndarray]:
+    """Initial guess of a fine mesh: the static shape of a coarse mesh, interpolated (cubic spline) along the
+    reference arc length (the nodes are equally spaced in it on both meshes)."""
+    from scipy.interpolate import CubicSpline
+
+    xc, yc, _, _ = static_equilibrium(dataclasses.replace(spec, n_elements=COARSE_STATIC_ELEMENTS), settings)
+    sc = np.linspace(0.0, 1.0, xc.size)
+    sf = np.linspace(0.0, 1.0, spec.n_elements + 1)
+    x, y = CubicSpline(sc, xc)(sf), CubicSpline(sc, yc)(sf)
+    x[0], y[0], x[-1], y[-1] = xc[0], yc[0], xc[-1], yc[-1]
+    return x, y
+
+
+def static_roundoff_floor(spec: PanelSpec) -> float:
+    """The residual force [N per m of width] below which rounding forbids Newton to go: positions carry a
+    relative error ε, so an element's stretch is off by ``ε·span/l0`` and its turning angle by about as much,
+    giving nodal forces off by ``ε·span·(E0·t/l0 + D/l0³)`` (the bending term grows as n³). Four times that
+    is the static tolerance of fine meshes, where it exceeds ``static_tol`` × the element load (about 200
+    elements and more with the default panel; at 480 the residual stalls near 9e-9 of the element load)."""
+    l0 = spec.reference_length_m / spec.n_elements
+    e0t = spec.material.initial_modulus * spec.thickness_m
+    return 4.0 * np.finfo(float).eps * spec.span_m * (e0t / l0 + spec.bending_stiffness / l0**3)
+
+
 def static_equilibrium(spec: PanelSpec, settings: SolverSettings = SolverSettings()):
-    """Static loaded equilibrium ``(x, y, residual, steps)`` with both ends at rest."""
+    """Static loaded equilibrium ``(x, y, residual, steps)`` with both ends at rest.
+
+    Newton's method (:func:`~flipflow_opt.panel.static.newton_static`) from a parabolic sag of the right
+    length, or, for meshes over :data:`FINE_STATIC_ELEMENTS` elements, from the interpolated static shape
+    of a coarse mesh (mesh sequencing: the parabola is too far from the clamps' boundary layers of a fine
+    mesh for Newton, and dynamic relaxation then needs minutes); dynamic relaxation is the fallback.
+    Raises FloatingPointError naming a non-finite state or the residual left."""
     prm = kernel_parameters(spec)
-    x, y = initial_guess(spec)
+    x, y = (_coarse_start(spec, settings) if spec.n_elements > FINE_STATIC_ELEMENTS else initial_guess(spec))
     scale = (spec.pressure_pa * prm[0] + prm[1] * spec.gravity_m_s2
              + spec.material.initial_modulus * spec.thickness_m * 1e-4)
-    tol = settings.static_tol * scale
+    tol = max(settings.static_tol * scale, static_roundoff_floor(spec))
     ok, res, steps = newton_static(prm, x, y, tol)
     if not ok:  # fall back to dynamic relaxation, then polish
         x, y = initial_guess(spec)
@@ -151,7 +186,10 @@ def static_equilibrium(spec: PanelSpec, settings: SolverSettings = SolverSetting
         if not ok:
             relax_steps, res = kernel.relax(x, y, prm, settings.static_max_steps, tol, 0.7)
             steps += relax_steps
-    if not np.all(np.isfinite(x)) or not np.all(np.isfinite(y)) or res > tol:
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y)) and np.isfinite(res)):
+        raise FloatingPointError("static equilibrium not found: the state became non-finite (NaN or inf) — the "
+                                 "strip cannot carry its load as specified (e.g. far too thin for the pressure)")
+    if res > tol:
         raise FloatingPointError(f"static equilibrium not found (residual {res / scale:.3g} of the element load)")
     return x, y, res / scale, steps
 
