@@ -1,4 +1,4 @@
-"""Published figures of Tang 2020 used for comparisons (DESIGN.md, "Reference figures")."""
+"""Published figures of Tang 2020 used for comparisons (the paper's Tables 2–3, Figs 7–15 and sect. IV)."""
 
 #: Table 3: resonance frequencies [Hz] and acceleration amplitudes [g] along x.
 TABLE3 = {

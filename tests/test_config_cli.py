@@ -65,6 +65,11 @@ def test_unreadable_files(tmp_path):
         load_config(tmp_path / "missing.toml")
 
 
+def test_debug_is_accepted_after_the_subcommand(capsys):
+    assert main(["validate", str(BODY_TOML), "--debug"]) == 0
+    assert main(["--debug", "validate", str(BODY_TOML)]) == 0
+
+
 def test_cli_validate_ok_and_bad(tmp_path, capsys):
     assert main(["validate", str(BODY_TOML)]) == 0
     assert "ok" in capsys.readouterr().out

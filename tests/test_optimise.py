@@ -45,6 +45,8 @@ def test_method_reaches_the_grid_optimum_with_active_constraint(tmp_path, grid_o
     assert (df["state"] == "COMPLETE").sum() == budget
     bj = json.loads((out / "best.json").read_text())
     assert bj["body"]["k2y"] == pytest.approx(2 * bj["body"]["k2x"])  # the tie
+    report = (out / "report.md").read_text()  # importances computed (PED-ANOVA, no extra dependency)
+    assert "PED-ANOVA" in report and "`k2x` " in report and "Not computed" not in report
     assert set(bj["dampers_n_s_m"]) == {"r1x", "r2x", "r1y", "r2y"}
     sampler = json.loads((out / "provenance.json").read_text())["sampler"]  # the operators are recorded
     assert sampler["sampler"] == {"tpe": "optuna.TPESampler", "nsga2": "optuna.NSGAIISampler"}[method]

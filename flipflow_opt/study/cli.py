@@ -142,6 +142,8 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("config", help="study config file (TOML)")
     val.add_argument("--name", default=None, help=argparse.SUPPRESS)
     val.set_defaults(func=cmd_validate)
+    for sp in (run, wrk, rep, val):  # --debug after the subcommand too (flipflow run CONFIG --debug)
+        sp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
     return p
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import os
 import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -110,9 +111,10 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
         pareto.to_csv(stage / "pareto.csv", index=False)
         if best is not None:
             write_json(stage / "best.json", _best_json(problem, best))
-        _figures(stage, cfg, df, pareto, paper_rec, xm, ym)
+        importance = _importances(df, cfg)
+        _figures(stage, cfg, df, pareto, paper_rec, xm, ym, importance)
         _report(stage, cfg, study, df, best, pareto, paper_rec, list(zip(drift_labels, drift_recs)), storage_url,
-                regressions)
+                importance, regressions, config_path=config_path, name=Path(out_dir).name)
         seeds = {"study": cfg.study.seed,
                  "rule": "the process that joins the study k-th (k = 0, 1, ...) uses derived_seed(study, k); "
                          "k = 0 is the study seed itself",
@@ -150,7 +152,7 @@ def _best_json(problem, best) -> dict:
             "metrics": metrics}
 
 
-def _figures(stage, cfg, df, pareto, paper_rec, xm, ym):
+def _figures(stage, cfg, df, pareto, paper_rec, xm, ym, importance):
     ok = df[df["state"] == "COMPLETE"]
     fig = Figure(figsize=(6.5, 4.5))
     ax = fig.subplots()
@@ -193,35 +195,45 @@ def _figures(stage, cfg, df, pareto, paper_rec, xm, ym):
     # parameter importance (Optuna's PED-ANOVA evaluator: no extra dependency)
     fig = Figure(figsize=(6.5, 3.0))
     ax = fig.subplots()
-    imp = _importances(df, cfg)
+    imp, why = importance
     if imp:
         ax.barh(list(imp), list(imp.values()), color="tab:green")
-        ax.set_xlabel(f"importance for {o0.metric} (fANOVA-style, normalised)")
+        ax.set_xlabel(f"PED-ANOVA importance for {o0.metric} (best {PED_ANOVA_QUANTILE:.0%} of the trials)")
     else:
-        ax.text(0.5, 0.5, "not enough completed trials for importances", ha="center", va="center")
+        ax.text(0.5, 0.5, f"no importances: {why}", ha="center", va="center", wrap=True, fontsize=8)
     fig.tight_layout()
     plots.save_figure(fig, stage / "importance")
 
 
-def _importances(df, cfg) -> dict:
-    """Parameter importances of the first objective over the completed trials (Optuna's fANOVA)."""
+PED_ANOVA_QUANTILE = 0.1  # PED-ANOVA compares the best 10 % of the trials with all of them
+MIN_IMPORTANCE_TRIALS = 10
+
+
+def _importances(df, cfg) -> tuple[dict, str]:
+    """Parameter importances of the first objective over the completed trials (Optuna's PED-ANOVA evaluator:
+    how differently the best :data:`PED_ANOVA_QUANTILE` of the trials are distributed in each variable; no
+    dependency beyond Optuna) and, when there are none, why (shown in the figure and the report)."""
     import optuna
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     problem = cfg.build_problem()
     ok = df[df["state"] == "COMPLETE"]
-    if len(ok) < 4 or len(problem.variables) < 1:
-        return {}
-    tmp = optuna.create_study(directions=["minimize"])
+    if len(ok) < MIN_IMPORTANCE_TRIALS:
+        return {}, f"{len(ok)} completed trials (at least {MIN_IMPORTANCE_TRIALS} needed)"
+    if len(problem.variables) < 2:
+        return {}, "a single design variable (its importance is 1 by definition)"
+    tmp = optuna.create_study(directions=[cfg.objectives[0].direction])
     dists = {v.name: optuna.distributions.FloatDistribution(v.low, v.high, log=v.log) for v in problem.variables}
     for _, r in ok.iterrows():
         tmp.add_trial(optuna.trial.create_trial(params={v.name: float(r[f"param_{v.name}"]) for v in problem.variables},
                                                 distributions=dists, value=float(r[cfg.objectives[0].metric])))
-    try:
-        return dict(optuna.importance.get_param_importances(
-            tmp, evaluator=optuna.importance.FanovaImportanceEvaluator(seed=cfg.study.seed)))
-    except Exception:  # noqa: BLE001 - too few distinct values: no importances
-        return {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+        evaluator = optuna.importance.PedAnovaImportanceEvaluator(target_quantile=PED_ANOVA_QUANTILE)
+        try:
+            return dict(optuna.importance.get_param_importances(tmp, evaluator=evaluator)), ""
+        except (ValueError, RuntimeError, ZeroDivisionError, FloatingPointError) as err:
+            return {}, f"PED-ANOVA failed ({type(err).__name__}: {err})"
 
 
 def _fmt(v, digits=4):
@@ -231,7 +243,8 @@ def _fmt(v, digits=4):
         return str(v)
 
 
-def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, regressions=None):
+def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, importance, regressions=None, *,
+            config_path=None, name=None):
     problem = cfg.build_problem()
     o0 = cfg.objectives[0]
     n_fail = int((df["state"] == "FAIL").sum()) if len(df) else 0
@@ -290,9 +303,16 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
     lines += _robustness_section(cfg, study, best)
     lines += _regression_section(regressions, best)
     lines += _surrogate_section(cfg, study)
+    imp, why = importance
+    lines += ["## Parameter importance", "",
+              (f"PED-ANOVA (Optuna's evaluator, best {PED_ANOVA_QUANTILE:.0%} of the completed trials against all, "
+               f"for `{o0.metric}`): " + ", ".join(f"`{k}` {v:.3f}" for k, v in imp.items()) + ".") if imp else
+              f"**Not computed:** {why}.", ""]
+    name = name or cfg.study.name or "NAME"
+    config = config_path or "CONFIG.toml"
     lines += ["## Reproduce", "", "```bash",
-              f"flipflow run {cfg.study.name or 'CONFIG'}.toml   # resumes to the budget",
-              f"flipflow report {cfg.study.name or 'NAME'}        # rebuilds these outputs from the storage", "```", "",
+              f"flipflow run {config} --name {name}   # resumes to the budget",
+              f"flipflow report {name}   # rebuilds these outputs from the storage", "```", "",
               "## Figures", "", "- `pareto_front.png` / `.svg`", "- `convergence.png` / `.svg`",
               "- `importance.png` / `.svg`", ""]
     (stage / "report.md").write_text("\n".join(lines), encoding="utf-8")
