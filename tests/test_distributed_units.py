@@ -139,3 +139,20 @@ def test_a_study_keyed_by_hash_version_1_resumes_and_new_studies_use_the_latest(
     clamped["machine"]["panel"]["left_clamp"] = {"angle_deg": 10.0}
     c2 = parse_config(clamped, "clamped")
     assert c2.problem_hash(1) != cfg.problem_hash(1) and c2.problem_hash(2) != cfg.problem_hash(2)
+
+
+def test_every_config_key_added_after_hash_version_1_is_listed_for_it():
+    """Version 1 is frozen: a key added to the schema since must be left out of it while unset
+    (problem_hash.AFTER_V1), else every stored version-1 study would be refused. The keys of version 1's
+    time, per machine table, are those of commit 4d9bbea."""
+    from flipflow_opt.study.config import PanelConfig, SolverConfig
+    from flipflow_opt.study.problem_hash import AFTER_V1
+
+    v1 = {"panel": {"span_m", "width_m", "thickness_m", "slack_m", "n_elements", "pressure_pa", "gravity_m_s2",
+                    "incline_deg", "loss_factor", "carrier_damping_ratio", "damping_ref_hz", "bending"},
+          "solver": {"safety", "ramp_cycles", "min_cycles", "max_cycles", "steady_tol", "confirm", "filter_hz",
+                     "filter_order", "record_hz", "n_cycles"}}
+    later = {(t, k) for _, t, k in AFTER_V1}
+    for table, model in (("panel", PanelConfig), ("solver", SolverConfig)):
+        for key in model.model_fields:
+            assert key in v1[table] or (table, key) in later, f"machine.{table}.{key} is missing from AFTER_V1"

@@ -46,3 +46,40 @@ def test_a_fixed_number_of_cycles_is_unchecked():
 def test_bad_max_period_names_the_field(value):
     with pytest.raises(ParameterError, match="max_period"):
         SolverSettings(max_period=value)
+
+
+def test_a_chaotic_motion_is_classified_and_its_peaks_do_not_grow_with_the_window():
+    """A 6 mm panel with 5 mm slack driven at 12 mm relative amplitude: the perturbed twin's 1e-7 m lift
+    grows by far more than 1e3 (chaotic). Its reported peaks (95th percentile of the per-period peaks) over
+    the default 96-period window and over twice that agree within 2 % (one 192-period run: its first 96
+    periods are the 96-period run, the same trajectory from the same state at the cap)."""
+    from flipflow_opt.panel import HarmonicEndMotion, PanelSpec, simulate_panel
+    from flipflow_opt.panel.orbits import window_summary
+
+    spec = PanelSpec(thickness_m=0.006, slack_m=0.005, n_elements=60)
+    motion = HarmonicEndMotion(13.0, 0.0, 0.0, 0.012, 0.0)  # 12 mm relative amplitude in x
+    res = simulate_panel(spec, motion, SolverSettings(max_cycles=60, window_periods=192))
+    w = res.info["window"]
+    assert res.orbit == res.summary["orbit"] == "chaotic" and not res.converged and w["twin_growth"] > 1e4
+    half = window_summary(w["per_period"][:96], w["per_period_acceleration_g"][:94], w["percentile"])
+    for key in ("max_acceleration_g", "max_displacement_m", "max_velocity_m_s", "max_stress_pa"):
+        assert res.summary[key] == pytest.approx(half[key], rel=0.02), key
+
+
+def test_a_slow_transient_at_the_cap_is_unsettled_not_chaotic():
+    """The paper design capped at 12 cycles is still ringing down from its run-in: the twin's lift decays."""
+    from flipflow_opt.panel import HarmonicEndMotion, PanelSpec, simulate_panel
+
+    spec = PanelSpec(n_elements=30)
+    res = simulate_panel(spec, HarmonicEndMotion(13.0, 0.0, 0.0, 0.004, 0.0),
+                         SolverSettings(max_cycles=12, window_periods=8, twin_periods=8))
+    assert res.orbit == "unsettled" and res.info["window"]["twin_growth"] < 10
+
+
+@pytest.mark.parametrize("kw, field", [({"window_periods": 4}, "window_periods"),
+                                       ({"window_periods": 48, "twin_periods": 60}, "twin_periods"),
+                                       ({"window_percentile": 40.0}, "window_percentile"),
+                                       ({"twin_perturbation_m": 0.0}, "twin_perturbation_m")])
+def test_bad_window_settings_name_the_field(kw, field):
+    with pytest.raises(ParameterError, match=field):
+        SolverSettings(**kw)

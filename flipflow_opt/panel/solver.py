@@ -53,6 +53,14 @@ class SolverSettings:
     max_period : int
         Longest orbit looked for, in excitation periods (8): snapping panels settle on period-2, 4 and 8
         orbits; the smallest period that passes the check is the orbit's.
+    window_periods, window_percentile : int, float
+        A run that reaches ``max_cycles`` unsettled goes on for ``window_periods`` (96) periods; its reported
+        peaks are the ``window_percentile``-th (95th) percentile of the per-period peaks over them (0: off,
+        the last two periods as before). See :mod:`flipflow_opt.panel.orbits`.
+    twin_periods, twin_perturbation_m, twin_growth : int, float, float
+        The perturbed twin beside the first ``twin_periods`` (40) of the window, lifted by
+        ``twin_perturbation_m`` (1e-7 m); a separation reaching ``twin_growth`` (1e3) × the lift makes the
+        orbit ``"chaotic"``, else ``"unsettled"``.
     n_cycles : int, optional
         Run exactly this many periods (no steady-state detection; the last one is recorded).
     filter_hz, filter_order : float, int
@@ -76,6 +84,11 @@ class SolverSettings:
     steady_tol: float = 1e-4
     confirm: int = 2
     max_period: int = 8
+    window_periods: int = 96
+    window_percentile: float = 95.0
+    twin_periods: int = 40
+    twin_perturbation_m: float = 1e-7
+    twin_growth: float = 1e3
     n_cycles: int | None = None
     filter_hz: float = 400.0
     filter_order: int = 4
@@ -94,6 +107,16 @@ class SolverSettings:
         check_positive("steady_tol", self.steady_tol)
         check_int_range("confirm", self.confirm, 1, 100)
         check_int_range("max_period", self.max_period, 1, 64)
+        check_int_range("window_periods", self.window_periods, 0, 10_000)
+        if 0 < self.window_periods < max(self.max_period, 3):
+            raise ParameterError("window_periods", self.window_periods,
+                                 f"0 (off) or >= max(max_period, 3) = {max(self.max_period, 3)} periods")
+        check_range("window_percentile", self.window_percentile, 50.0, 100.0)
+        check_int_range("twin_periods", self.twin_periods, 1, 10_000)
+        if self.window_periods and self.twin_periods > self.window_periods:
+            raise ParameterError("twin_periods", self.twin_periods, f"<= window_periods = {self.window_periods}")
+        check_positive("twin_perturbation_m", self.twin_perturbation_m)
+        check_range("twin_growth", self.twin_growth, 1.0, 1e12, low_open=True)
         if self.n_cycles is not None:
             check_int_range("n_cycles", self.n_cycles, 1, 100_000)
         check_positive("filter_hz", self.filter_hz)
@@ -333,6 +356,14 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     # recorded periods: samples at record_hz (or every step if coarser), raw peaks over every step
     rec_dt = max(1.0 / settings.record_hz, dt)
     rec_dt = period / math.ceil(period / rec_dt)
+    window = None
+    if fixed is None and not converged and settings.window_periods > 0:
+        window = _unsettled_window(spec, motion, settings, xs, ys, x, y, vx, vy, state, dt, rec_dt, period, common,
+                                   no_record)
+        steps += window["steps"]
+        k += window["periods"]
+        if window["code"] != kernel.OK:
+            return fail(window["code"])
     cap = int(math.ceil(n_record * period / rec_dt)) + 8
     nn = x.size
     rec = [np.zeros(cap)] + [np.zeros((cap, nn)) for _ in range(6)]
@@ -347,12 +378,63 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     if fixed is not None:
         converged, multiple = False, None
     orbit = "unchecked" if fixed is not None else (f"period-{multiple}" if converged else "unsettled")
-    return build_result(spec, motion, settings, xs, ys, rec, nrec, np.sqrt(peaks[0]), np.sqrt(peaks[1]), t_start,
-                        n_record * period, period,
-                        converged=converged, period_multiple=multiple, orbit=orbit, steps=steps, cycles=k,
-                        wall_time_s=time.perf_counter() - t_wall, dt_s=dt, n_halvings=int(state[2]),
-                        min_stable_dt_s=float(state[3]), static_residual=res, static_steps=static_steps,
-                        stable_dt_static_s=dtc0)
+    if window is not None:
+        orbit = window["orbit"]
+    result = build_result(spec, motion, settings, xs, ys, rec, nrec, np.sqrt(peaks[0]), np.sqrt(peaks[1]), t_start,
+                          n_record * period, period,
+                          converged=converged, period_multiple=multiple, orbit=orbit, steps=steps, cycles=k,
+                          wall_time_s=time.perf_counter() - t_wall, dt_s=dt, n_halvings=int(state[2]),
+                          min_stable_dt_s=float(state[3]), static_residual=res, static_steps=static_steps,
+                          stable_dt_static_s=dtc0)
+    if window is None:
+        return result
+    # an unsettled or chaotic run: the summary peaks are the window's percentiles (the distributions stay
+    # those of the last two periods)
+    summary = {**result.summary, **window["summary"]}
+    info = {**result.info, "window": {k: v for k, v in window.items() if k not in ("summary", "code")}}
+    return dataclasses.replace(result, summary=summary, info=info)
+
+
+def _unsettled_window(spec, motion, settings, xs, ys, x, y, vx, vy, state, dt, rec_dt, period, common, no_record):
+    """Continue an unsettled run for ``window_periods`` periods (the state arrays advance in place), recording
+    each, beside a perturbed twin over the first ``twin_periods``: the orbit (``chaotic`` or ``unsettled``)
+    and the percentile peaks of :mod:`flipflow_opt.panel.orbits`."""
+    from flipflow_opt.panel import orbits
+
+    n_w = settings.window_periods
+    delta = settings.twin_perturbation_m
+    xt, yt, vxt, vyt, st = x.copy(), y + orbits.twin_perturbation(x.size, delta), vx.copy(), vy.copy(), state.copy()
+    cap = int(math.ceil(period / rec_dt)) + 8
+    per, accs, filtered = [], [], []
+    growth, steps, twin_ok = 0.0, 0, True
+    ramp_t = settings.ramp_cycles * period
+    for j in range(n_w):
+        rec = [np.zeros(cap)] + [np.zeros((cap, x.size)) for _ in range(6)]
+        pk = [np.zeros(x.size), np.zeros(x.size)]
+        t0 = state[0]
+        code, ns, nrec = kernel.run_segment(x, y, vx, vy, state, t0 + period, dt, *common, True, rec_dt, *rec, *pk)
+        steps += ns
+        if code != kernel.OK:
+            return {"code": code, "steps": steps, "periods": j + 1}
+        if twin_ok and j < settings.twin_periods:
+            code_t, ns_t, _ = kernel.run_segment(xt, yt, vxt, vyt, st, st[0] + period, dt, *common, *no_record)
+            steps += ns_t
+            if code_t == kernel.OK:
+                growth = max(growth, float(max(np.max(np.abs(x - xt)), np.max(np.abs(y - yt)))) / delta)
+            else:
+                twin_ok = False  # a twin that blows up where the run does not: count it as growth
+                growth = math.inf
+        peaks, ax, ay = orbits.period_peaks(spec, motion, settings, xs, ys, rec, nrec, ramp_t, t0, period)
+        per.append(peaks)
+        accs.append((ax, ay))
+        if len(accs) == 3:
+            filtered.append(orbits.filtered_peak_g(*accs, settings, period))
+            accs.pop(0)
+    chaotic = growth >= settings.twin_growth
+    return {"code": kernel.OK, "steps": steps, "periods": n_w, "orbit": "chaotic" if chaotic else "unsettled",
+            "twin_growth": growth, "twin_periods": settings.twin_periods, "twin_perturbation_m": delta,
+            "percentile": settings.window_percentile, "per_period_acceleration_g": filtered,
+            "per_period": per, "summary": orbits.window_summary(per, filtered, settings.window_percentile)}
 
 
 def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *, end_motion=None,

@@ -17,7 +17,9 @@ History:
   excitation periods are found and recorded whole (the first round looked for 1 and 2 only, and reported
   the last two periods of longer orbits as unsettled). At the fingerprint design (a fixed number of
   cycles) the mid-span stress moved −0.45 %, nothing else; at the calibrated machine with ξ = 0.03 the
-  peak acceleration is 139.65 g on its period-4 orbit (the first round: 111.7 g, unsettled).
+  peak acceleration is 139.65 g on its period-4 orbit (the first round: 111.7 g, unsettled). A run
+  that reaches the cap is classified (``chaotic`` by a perturbed twin, else ``unsettled``) and reports the
+  95th percentile of its per-period peaks over 96 more periods instead of its last two periods.
 """
 
 from __future__ import annotations

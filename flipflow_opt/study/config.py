@@ -166,6 +166,11 @@ class SolverConfig(ConfigModel):
     steady_tol: float | None = None
     confirm: int | None = None
     max_period: int | None = None
+    window_periods: int | None = None
+    window_percentile: float | None = None
+    twin_periods: int | None = None
+    twin_perturbation_m: float | None = None
+    twin_growth: float | None = None
     filter_hz: float | None = None
     filter_order: int | None = None
     record_hz: float | None = None
