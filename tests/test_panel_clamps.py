@@ -5,6 +5,7 @@ a small angle ``a`` into the span bend an unloaded strip into an arc of curvatur
 deflection ``a·L/4``); the energy and the stresses use the same clamp as the kernel; the clamp-section
 stresses converge with the mesh where the element next to the clamp does not."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -98,6 +99,42 @@ def test_clamp_section_stress_converges_where_the_end_element_does_not():
     (m1, e1, f1), (m2, e2, f2) = out[120], out[240]
     assert abs(m2 / m1 - 1) < 0.02 and abs(e2 / e1 - 1) < 0.02
     assert abs(f2 / f1 - 1) > abs(e2 / e1 - 1)
+
+
+def test_flat_jaw_is_the_stated_winkler_floor():
+    """Two jaws of length c on Winkler layers of modulus E/(t/2): a rotation θ about the jaw's middle
+    takes the moment 2·∫(2E/t)·θ·s²ds over ±c/2, integrated here numerically."""
+    c, t, e = 0.02, 0.004, 3.5e6
+    s = np.linspace(-c / 2, c / 2, 20001)
+    moment_per_rad = 2 * np.trapezoid(2 * e / t * s**2, s)
+    assert Clamp.flat_jaw(c, t, e).rotational_stiffness == pytest.approx(moment_per_rad, rel=1e-6)
+    assert Clamp.flat_jaw(c, t, e, angle_deg=3.0).angle_deg == 3.0
+
+
+@pytest.mark.parametrize("n", [60, 240])
+def test_a_flat_jaw_clamp_is_rigid_for_the_calibrated_panel(n):
+    """Why the default clamp is rigid: the floor of a 15 mm flat jaw on the calibrated 2.5 mm panel changes
+    its clamp-section and mid-span stresses by less than 0.5 % against the rigid clamp."""
+    from flipflow_opt.pipeline.design import Design
+
+    panel = Design.from_paper().panel
+    jaw = Clamp.flat_jaw(0.015, panel.thickness_m, 3 * panel.material.shear_modulus)
+    out = []
+    for clamp in (Clamp(), jaw):
+        spec = dataclasses.replace(panel, n_elements=n, left_clamp=clamp, right_clamp=clamp)
+        x, y, _, _ = static_equilibrium(spec)
+        vm, _ = surface_stresses(spec, x[None, :], y[None, :])
+        out.append(section_stresses(vm))
+    (m_rigid, e_rigid), (m_jaw, e_jaw) = out
+    assert e_jaw < e_rigid  # the jaw is softer
+    assert e_jaw == pytest.approx(e_rigid, rel=0.005) and m_jaw == pytest.approx(m_rigid, rel=0.005)
+
+
+@pytest.mark.parametrize("kw", [{"jaw_length_m": 0.0}, {"thickness_m": -1.0}, {"youngs_modulus_pa": float("nan")}])
+def test_bad_flat_jaw_names_the_field(kw):
+    args = {"jaw_length_m": 0.02, "thickness_m": 0.004, "youngs_modulus_pa": 3.5e6} | kw
+    with pytest.raises(ParameterError, match=next(iter(kw))):
+        Clamp.flat_jaw(**args)
 
 
 @pytest.mark.parametrize("kw, field", [({"angle_deg": 90.0}, "angle_deg"), ({"angle_deg": -89.5}, "angle_deg"),

@@ -21,9 +21,10 @@ class PanelResult:
 
     ``status`` is ``"ok"`` or ``"failed: <cause>"`` (then ``summary`` values are None and the tables
     empty). ``orbit`` is ``"period-k"`` when the run settled on an orbit of k excitation periods (then
-    ``converged`` and ``period_multiple = k``; the outputs are over the whole orbit), ``"unsettled"`` when
-    the cycle cap was hit first (the numbers then describe the last two periods and must be treated with
-    care), ``"unchecked"`` for a fixed number of cycles, None for a failed run.
+    ``converged`` and ``period_multiple = k``; the outputs are over the whole orbit), ``"chaotic"`` or
+    ``"unsettled"`` when the cycle cap was hit first (a perturbed twin tells them apart; the peaks are then
+    a high percentile of the per-period peaks over a window, ``info["window"]``, and not converged),
+    ``"unchecked"`` for a fixed number of cycles, None for a failed run.
 
     Attributes
     ----------

@@ -51,6 +51,23 @@ class Clamp:
         if isinstance(k, bool) or not isinstance(k, (int, float)) or math.isnan(k) or k < 0:
             raise ParameterError("rotational_stiffness", k, ">= 0 [N·m/rad per m] (inf: rigid)")
 
+    @classmethod
+    def flat_jaw(cls, jaw_length_m: float, thickness_m: float, youngs_modulus_pa: float,
+                 angle_deg: float = 0.0) -> Clamp:
+        """A panel end pressed flat between two rigid jaws (a clamp bar on the beam's top face), as a
+        lower bound of its rotational stiffness ``k_r = E·c³/(3·t)`` [N·m/rad per m].
+
+        Each half of the clamped thickness ``t`` is a Winkler layer of modulus ``E/(t/2)`` under one jaw of
+        length ``c``; rotating the clamped length about its middle compresses it by ``θ·s`` at distance
+        ``s``, and both faces together resist ``2·(2E/t)·c³/12``. ``E`` is the unconfined compression
+        modulus (3μ for an incompressible material); friction and the confinement of a thin layer only
+        stiffen it, so the estimate is a floor.
+        """
+        check_positive("jaw_length_m", jaw_length_m)
+        check_positive("thickness_m", thickness_m)
+        check_positive("youngs_modulus_pa", youngs_modulus_pa)
+        return cls(angle_deg=angle_deg, rotational_stiffness=youngs_modulus_pa * jaw_length_m**3 / (3.0 * thickness_m))
+
     @property
     def rigid(self) -> bool:
         """Whether the clamp is rigid (infinite rotational stiffness)."""
@@ -112,7 +129,8 @@ class PanelSpec:
         Include the bending stiffness ``D = E0·t³/12`` (True); False gives a pure membrane (tests).
     left_clamp, right_clamp : Clamp
         How the ends are held: the left end on the fixed-frame beam, the right one on the floating-frame
-        beam (default: rigid and horizontal, the first round's model; see :class:`Clamp`).
+        beam. Default rigid and horizontal: the ends are pressed flat onto the beams' top faces, and even
+        the floor :meth:`Clamp.flat_jaw` of such a jaw is rigid for the panel (``docs/panel.md``).
     """
 
     span_m: float = 0.30

@@ -5,8 +5,10 @@ panel thickness and the steady-condition eccentric moment, least squares on the 
 48.4 g and 102.5 kPa at ξ = 0.1, z = 10); the study's ``calibration.csv`` states the residuals and the
 held-out predictions. Changing the model changes these numbers: re-run the study and copy them here.
 
-Fit of 2026-12-12 (60 elements, defaults of PanelSpec otherwise): 48.9 g (+1.1 %), 106.1 kPa mid-span
-(+3.6 %), 19.6 mm displacement (−25.7 %); held out: 2.228 m/s (+1.6 %), 737 kPa at the edges (+180 %).
+Fit of 2026-12-12 (60 elements, defaults of PanelSpec otherwise). Its figures with model version 2
+(stresses at the clamp and mid-span sections, orbits of any period; rigid horizontal clamps; not re-fitted):
+48.91 g (+1.1 %), 103.7 kPa mid-span (+1.1 %), 19.5 mm displacement (−25.7 %), a period-1 orbit; held out:
+2.228 m/s (+1.6 %), 736.5 kPa at the edges (+180 %).
 """
 
 #: Operating frequency of the steady working condition [Hz] (the paper: "about 13 Hz"; an assumption).
