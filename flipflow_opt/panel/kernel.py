@@ -25,16 +25,8 @@ import math
 
 import numpy as np
 
-try:
-    import numba
-
-    njit = numba.njit(cache=True, fastmath=False, nogil=True)
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover - numba is a declared dependency
-    HAVE_NUMBA = False
-
-    def njit(f):
-        return f
+from flipflow_opt.panel._jit import HAVE_NUMBA, njit  # noqa: F401 (HAVE_NUMBA is re-exported)
+from flipflow_opt.panel.implicit import implicit_velocity_change
 
 # status codes of run_segment
 OK, NONFINITE, DIVERGED, COLLAPSED, UNSTABLE_FORCED, TOO_MANY_STEPS = 0, 1, 2, 3, 4, 5
@@ -69,18 +61,24 @@ def _stress(lam, c10, c01, state):
             2.0 * c10 * (1.0 + 2.0 * il * il * il) + 6.0 * c01 * il * il * il * il)
 
 
+#: index of the formulation flag in ``prm`` (0: explicit, 1: IMEX, :mod:`flipflow_opt.panel.implicit`)
+FORMULATION = 17
+EXPLICIT, IMEX = 0, 1
+
+
 def work_buffers(n_nodes):
     """Scratch arrays of :func:`forces` (allocated once per run, not per step)."""
-    return np.zeros((6, n_nodes))
+    return np.zeros((7, n_nodes))
 
 
 @njit
 def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
     """Nodal forces (all nodes) into ``fx, fy``; returns ``(stable step or 0, min element length)``.
 
-    ``prm`` = (l0, mass, D, tau, c_carrier, c10, c01, state, t, E0, p, gx, gy, phiL, phiR, kL, kR);
-    ``work`` = :func:`work_buffers`. The carrier velocity is the straight-line interpolation of the
-    end velocities ``v[0], v[n]``.
+    ``prm`` = (l0, mass, D, tau, c_carrier, c10, c01, state, t, E0, p, gx, gy, phiL, phiR, kL, kR[,
+    formulation]); ``work`` = :func:`work_buffers`. The carrier velocity is the straight-line interpolation
+    of the end velocities ``v[0], v[n]``. The stable step of the IMEX formulation is the membrane's
+    ``2/ω_max`` alone (bending and viscosity are implicit there).
     """
     n = x.size - 1
     l0, mass, D, tau, ccar = prm[0], prm[1], prm[2], prm[3], prm[4]
@@ -100,11 +98,14 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
     bnd = work[3]
     mom = work[4]
     bndc = work[5]
+    bndm = work[6]
+    imex = prm.size > FORMULATION and prm[FORMULATION] == IMEX
     lmin = 1e300
     if want_dt:
         for i in range(n + 1):
             bnd[i] = 0.0
             bndc[i] = 0.0
+            bndm[i] = 0.0
     for e in range(n):
         dx = x[e + 1] - x[e]
         dy = y[e + 1] - y[e]
@@ -139,6 +140,8 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
             b = kax if kax > kgeo else kgeo
             bnd[e] += 2.0 * b
             bnd[e + 1] += 2.0 * b
+            bndm[e] += 2.0 * b
+            bndm[e + 1] += 2.0 * b
             kvis = E0 * t / l0
             bndc[e] += 2.0 * kvis
             bndc[e + 1] += 2.0 * kvis
@@ -190,6 +193,13 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
         return 0.0, lmin
     wmax2 = 0.0
     cmax = 0.0
+    if imex:
+        for i in range(1, n):
+            if bndm[i] > wmax2 or bndm[i] != bndm[i]:
+                wmax2 = bndm[i]
+        if not (wmax2 > 0.0):
+            return 0.0, lmin
+        return 2.0 / math.sqrt(wmax2 / mass), lmin
     for i in range(1, n):
         if bnd[i] > wmax2 or bnd[i] != bnd[i]:
             wmax2 = bnd[i]
@@ -252,9 +262,18 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     mass = prm[1]
     fx = np.empty(n + 1)
     fy = np.empty(n + 1)
-    work = np.zeros((6, n + 1))
+    work = np.zeros((7, n + 1))
     endp = np.empty(4)
     lcollapse = 0.05 * prm[0]
+    imex = prm.size > FORMULATION and prm[FORMULATION] == IMEX
+    acx = np.zeros(n + 1)  # the step's acceleration of the interior nodes
+    acy = np.zeros(n + 1)
+    lb = np.zeros((2 * (n + 1), 6))
+    rhs = np.zeros(2 * (n + 1))
+    qx = np.zeros(n)
+    qy = np.zeros(n)
+    dve_x = np.zeros(2)
+    dve_y = np.zeros(2)
     t = state[0]
     dt_prev = state[1]
     dt = dt_base
@@ -288,10 +307,27 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
                     return TOO_MANY_STEPS, steps, nrec
         # synchronised velocity and acceleration at t for the record
         dth = 0.5 * (dt_prev + dt)
+        t_new = t + dt
+        end_positions(t_new, mode, omega, fcoef, pc_t, pc_c, ramp_T, span, endp)
+        if imex:
+            dve_x[0] = (endp[0] - x[0]) / dt - vx[0]
+            dve_y[0] = (endp[1] - y[0]) / dt - vy[0]
+            dve_x[1] = (endp[2] - x[n]) / dt - vx[n]
+            dve_y[1] = (endp[3] - y[n]) / dt - vy[n]
+            if not implicit_velocity_change(x, y, fx, fy, prm, dth, dve_x, dve_y, lb, rhs, qx, qy, acx, acy):
+                state[0] = t
+                return NONFINITE, steps, nrec
+            for i in range(1, n):
+                acx[i] /= dth
+                acy[i] /= dth
+        else:
+            for i in range(1, n):
+                acx[i] = fx[i] / mass
+                acy[i] = fy[i] / mass
         if record:
             for i in range(1, n):
-                ax = fx[i] / mass
-                ay = fy[i] / mass
+                ax = acx[i]
+                ay = acy[i]
                 a2 = ax * ax + ay * ay
                 if a2 > peak_a[i]:
                     peak_a[i] = a2
@@ -307,8 +343,8 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
                 t_next_rec += rec_dt
                 rec_t[nrec] = t
                 for i in range(1, n):
-                    ax = fx[i] / mass
-                    ay = fy[i] / mass
+                    ax = acx[i]
+                    ay = acy[i]
                     rec_x[nrec, i] = x[i]
                     rec_y[nrec, i] = y[i]
                     rec_ax[nrec, i] = ax
@@ -320,12 +356,10 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
                 rec_x[nrec, n] = x[n]
                 rec_y[nrec, n] = y[n]
                 nrec += 1
-        t_new = t + dt
-        end_positions(t_new, mode, omega, fcoef, pc_t, pc_c, ramp_T, span, endp)
         dev = 0.0
         for i in range(1, n):
-            vx[i] += fx[i] / mass * dth
-            vy[i] += fy[i] / mass * dth
+            vx[i] += acx[i] * dth
+            vy[i] += acy[i] * dth
             x[i] += dt * vx[i]
             y[i] += dt * vy[i]
             d = abs(x[i] - xs[i]) + abs(y[i] - ys[i])
@@ -362,12 +396,13 @@ def relax(x, y, prm, max_steps, tol_force, safety):
     """
     n = x.size - 1
     mass = prm[1]
+    prm = prm[:FORMULATION]  # explicit steps: dynamic relaxation needs the whole force's stable step
     vx = np.zeros(n + 1)
     vy = np.zeros(n + 1)
     zx = np.zeros(n + 1)
     fx = np.empty(n + 1)
     fy = np.empty(n + 1)
-    work = np.zeros((6, n + 1))
+    work = np.zeros((7, n + 1))
     ke_prev = 0.0
     res = 0.0
     for step in range(max_steps):

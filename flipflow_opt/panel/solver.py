@@ -1,11 +1,14 @@
 """Explicit central-difference solver of the panel strip, run to periodic steady state.
 
-Sequence: static loaded equilibrium (dynamic relaxation with kinetic damping, ends at rest), run-in
+Sequence: static loaded equilibrium (ends at rest), run-in
 from it with the end motion ramped in over ``ramp_cycles`` (``½(1 − cos πt/T_r)``), periods of the
 excitation until the state at a period boundary repeats the state k periods earlier, for some
 k = 1 … ``max_period``, within ``steady_tol`` on ``confirm`` consecutive boundaries (the smallest such k
 is the orbit's period: ``orbit = "period-k"``), then the k recorded periods of the whole orbit for the
-outputs. A run that reaches ``max_cycles`` first is ``"unsettled"`` (its last two periods are recorded).
+outputs. A run that reaches ``max_cycles`` first goes on for ``window_periods`` periods, is classified by a
+perturbed twin (``"chaotic"`` if the perturbation grows by ``twin_growth``, else ``"unsettled"``) and reports
+the ``window_percentile`` of its per-period peaks (:mod:`flipflow_opt.panel.orbits`).
+Static equilibrium: Newton's method on the banded force balance (:mod:`flipflow_opt.panel.static`).
 The step is ``T/n`` and is halved whenever it exceeds ``safety`` × the stable limit of the current state
 (re-estimated every step), so it is never above the limit and the period boundaries stay exact.
 """
@@ -27,6 +30,9 @@ from flipflow_opt.panel.result import PanelResult, build_result, failed_result
 from flipflow_opt.panel.spec import PanelSpec
 from flipflow_opt.panel.static import newton_static
 
+#: codes of the formulations in the kernel's parameter vector
+FORMULATIONS = {"explicit": kernel.EXPLICIT, "imex": kernel.IMEX}
+
 
 @dataclass(frozen=True)
 class SolverSettings:
@@ -34,6 +40,12 @@ class SolverSettings:
 
     Parameters
     ----------
+    formulation : {"explicit", "imex"}
+        Time integration: ``"explicit"``, the central difference of the whole force (the first round's,
+        kept as the verification reference: its stable step falls as h² with Kelvin–Voigt damping and
+        bending); ``"imex"``, the same step with the viscosity and the bending stiffness linearly implicit
+        (:mod:`flipflow_opt.panel.implicit`: a banded solve per step; the step follows the membrane's
+        wave speed, ∝ h).
     dt_s : float, optional
         Forced time step [s]; rounded so that a period holds a whole number of steps. A step above the
         stable limit is an error unless ``allow_unstable`` (for tests).
@@ -75,6 +87,7 @@ class SolverSettings:
         A displacement from the static shape beyond this × span counts as diverged (5).
     """
 
+    formulation: str = "explicit"
     dt_s: float | None = None
     allow_unstable: bool = False
     safety: float = 0.9
@@ -98,6 +111,8 @@ class SolverSettings:
     divergence_span_factor: float = 5.0
 
     def __post_init__(self):
+        if self.formulation not in FORMULATIONS:
+            raise ParameterError("formulation", self.formulation, f"one of {sorted(FORMULATIONS)}")
         if self.dt_s is not None:
             check_positive("dt_s", self.dt_s)
         check_range("safety", self.safety, 0.0, 1.0, low_open=True)
@@ -133,8 +148,8 @@ class SolverSettings:
                                  "settle")
 
 
-def kernel_parameters(spec: PanelSpec) -> np.ndarray:
-    """Parameter vector ``prm`` of the compiled kernel."""
+def kernel_parameters(spec: PanelSpec, formulation: str = "explicit") -> np.ndarray:
+    """Parameter vector ``prm`` of the compiled kernel (the last entry: the formulation's code)."""
     m = spec.material
     n = spec.n_elements
     l0 = spec.reference_length_m / n
@@ -146,6 +161,7 @@ def kernel_parameters(spec: PanelSpec) -> np.ndarray:
         l0, spec.mass_per_area * l0, spec.bending_stiffness, spec.loss_factor / w_ref,
         2.0 * spec.carrier_damping_ratio * w_ref, m.C10, m.C01, m.state_code, spec.thickness_m,
         m.initial_modulus, spec.pressure_pa, -g * math.sin(inc), -g * math.cos(inc), phi_l, phi_r, k_l, k_r,
+        FORMULATIONS[formulation],
     ])
 
 
@@ -217,9 +233,12 @@ def static_equilibrium(spec: PanelSpec, settings: SolverSettings = SolverSetting
     return x, y, res / scale, steps
 
 
-def stable_step(spec: PanelSpec, x, y, vx=None, vy=None) -> float:
-    """Stable central-difference step [s] of a state (Gershgorin bound, see :mod:`kernel`)."""
-    prm = kernel_parameters(spec)
+def stable_step(spec: PanelSpec, x, y, vx=None, vy=None, formulation: str = "explicit") -> float:
+    """Stable step [s] of a state (Gershgorin bound, see :mod:`kernel`): the central difference's, or the
+    membrane's alone for ``formulation = "imex"`` (:mod:`flipflow_opt.panel.implicit`)."""
+    if formulation not in FORMULATIONS:
+        raise ParameterError("formulation", formulation, f"one of {sorted(FORMULATIONS)}")
+    prm = kernel_parameters(spec, formulation)
     n = x.size
     z = np.zeros(n)
     vx = z if vx is None else np.asarray(vx, float)
@@ -275,9 +294,9 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
             settings = dataclasses.replace(settings, n_cycles=1, ramp_cycles=0.0)
         period = period_s if period_s is not None else float(pc_t[-1] - pc_t[0])
         check_positive("period_s", period)
-    prm = kernel_parameters(spec)
+    prm = kernel_parameters(spec, settings.formulation)
     xs, ys, res, static_steps = static_equilibrium(spec, settings)
-    dtc0 = stable_step(spec, xs, ys)
+    dtc0 = stable_step(spec, xs, ys, formulation=settings.formulation)
     if settings.dt_s is not None:
         n_per = max(1, int(round(period / settings.dt_s)))
         if period / n_per > dtc0 and not settings.allow_unstable:
@@ -439,7 +458,7 @@ def _unsettled_window(spec, motion, settings, xs, ys, x, y, vx, vy, state, dt, r
 
 def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *, end_motion=None,
                          dt_s: float | None = None, allow_unstable: bool = False, safety: float = 0.9,
-                         record_hz: float = 20_000.0):
+                         record_hz: float = 20_000.0, formulation: str = "explicit"):
     """Integrate the strip from a given state (velocities at t = 0) for ``duration_s`` [s], ends fixed
     at their initial positions or following ``end_motion`` (no ramp). For verification and studies of
     free vibration.
@@ -454,8 +473,8 @@ def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *
     n = spec.n_elements
     if x.shape != (n + 1,) or y.shape != (n + 1,):
         raise ParameterError("x0", f"array of shape {x.shape}", f"shape ({n + 1},)")
-    prm = kernel_parameters(spec)
-    dtc0 = stable_step(spec, x, y)
+    dtc0 = stable_step(spec, x, y, formulation=formulation)
+    prm = kernel_parameters(spec, formulation)
     if dt_s is not None:
         check_positive("dt_s", dt_s)
         if dt_s > dtc0 and not allow_unstable:

@@ -16,6 +16,7 @@ import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
@@ -159,6 +160,7 @@ class PanelConfig(ConfigModel):
 class SolverConfig(ConfigModel):
     """``[machine.solver]``: overrides of the panel's :class:`SolverSettings`."""
 
+    formulation: Literal["explicit", "imex"] | None = None
     safety: float | None = None
     ramp_cycles: float | None = None
     min_cycles: int | None = None

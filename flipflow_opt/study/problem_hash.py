@@ -31,7 +31,8 @@ PROBLEM_PARTS = ("machine", "design", "objectives", "constraints")
 #: config keys added after hash version 1, left out of its hash while unset (so that it stays frozen)
 AFTER_V1 = (("machine", "panel", "left_clamp"), ("machine", "panel", "right_clamp"),
             *(("machine", "solver", k) for k in ("max_period", "window_periods", "window_percentile",
-                                                 "twin_periods", "twin_perturbation_m", "twin_growth")))
+                                                 "twin_periods", "twin_perturbation_m", "twin_growth",
+                                                 "formulation")))
 
 
 def _drop_unset(d: dict, paths) -> dict:

@@ -1,0 +1,253 @@
+"""The IMEX formulation of the panel strip (``SolverSettings.formulation = "imex"``): its matrix against
+finite-difference Jacobians of the kernel's forces, its stable step against h (old formulation: the h²
+collapse it replaces), and the dynamic references of the explicit formulation ported to it: taut-string
+modes, the clamped beam's first frequency, energy over 100 undamped periods, rigid translation, and
+agreement with the explicit formulation on a forced run."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from flipflow_opt._validation import ParameterError
+from flipflow_opt.panel import (
+    HarmonicEndMotion,
+    PanelSpec,
+    SampledEndMotion,
+    SolverSettings,
+    implicit,
+    integrate_from_state,
+    kernel,
+    simulate_panel,
+    stable_step,
+    static_equilibrium,
+    strip_energy,
+)
+from flipflow_opt.panel.result import surface_stresses
+from flipflow_opt.panel.solver import kernel_parameters
+
+SPAN = 0.30
+UNDAMPED = dict(loss_factor=0.0, carrier_damping_ratio=0.0)
+FREE = dict(pressure_pa=0.0, gravity_m_s2=0.0)
+
+
+def _forces(spec, x, y, vx, vy):
+    n = x.size
+    fx, fy = np.empty(n), np.empty(n)
+    kernel.forces(x, y, vx, vy, fx, fy, kernel_parameters(spec), False, kernel.work_buffers(n))
+    return np.column_stack([fx, fy]).ravel()
+
+
+def _jacobian(f, q, h):
+    cols = []
+    for k in range(q.size):
+        dq = np.zeros_like(q)
+        dq[k] = h
+        cols.append((f(q + dq) - f(q - dq)) / (2 * h))
+    return np.column_stack(cols)
+
+
+def test_matrix_is_mass_plus_damping_plus_bending_tangent():
+    """On a straight strip (all turning angles 0, where the Gauss–Newton bending tangent is the exact one),
+    the assembled matrix equals ``M + dt/2·(−∂f/∂v) + dt²/4·K_b`` with both Jacobians by central differences
+    of the kernel's forces; K_b is the difference of the position Jacobians with and without bending."""
+    spec = PanelSpec(n_elements=8, slack_m=-0.002, **FREE)
+    x, y = np.linspace(0.0, SPAN, 9), np.zeros(9)
+    n = x.size
+    dt = 2e-5
+    rng = np.random.default_rng(0)
+    v0 = rng.normal(0, 0.1, 2 * n)
+
+    def f_of_v(v):
+        return _forces(spec, x, y, v[0::2], v[1::2])
+
+    def f_of_q(sp):
+        return lambda q: _forces(sp, q[0::2], q[1::2], np.zeros(n), np.zeros(n))
+
+    q0 = np.column_stack([x, y]).ravel()
+    c = -_jacobian(f_of_v, v0, 1e-3)
+    kb = -(_jacobian(f_of_q(spec), q0, 1e-7) - _jacobian(f_of_q(dataclasses.replace(spec, bending=False)), q0, 1e-7))
+    lb = np.zeros((2 * n, implicit.BAND + 1))
+    implicit.assemble(x, y, kernel_parameters(spec, "imex"), dt, lb, np.zeros(n - 1), np.zeros(n - 1))
+    a = np.zeros((2 * n, 2 * n))
+    for r in range(2 * n):
+        for col in range(max(0, r - implicit.BAND), r + 1):
+            a[r, col] = a[col, r] = lb[r, implicit.BAND + col - r]
+    inner = slice(2, 2 * n - 2)  # the matrix acts on the interior nodes (the ends are prescribed)
+    mass = spec.mass_per_area * spec.reference_length_m / spec.n_elements
+    ref = mass * np.eye(2 * n) + 0.5 * dt * c + 0.25 * dt**2 * kb
+    assert np.max(np.abs(a[inner, inner] - ref[inner, inner])) < 1e-6 * np.max(np.abs(ref[inner, inner]))
+    # and the coupling to the left end's dofs, moved to the right-hand side by the step; the carrier damping's
+    # share of it, −c·m·(1 − s_i) on node i at s_i along the span, enters the right-hand side directly
+    share = 1.0 - np.repeat(np.arange(n) / (n - 1), 2)[inner]
+    carrier = 0.5 * dt * 2 * spec.carrier_damping_ratio * 2 * math.pi * spec.damping_ref_hz * mass
+    expected = ref[inner, :2] + carrier * np.column_stack([share * (np.arange(2 * n)[inner] % 2 == 0),
+                                                           share * (np.arange(2 * n)[inner] % 2 == 1)])
+    assert np.max(np.abs(expected)) > 1e-4 * np.max(np.abs(ref[inner, inner]))  # a coupling to check
+    assert np.max(np.abs(a[inner, :2] - expected)) < 1e-6 * np.max(np.abs(ref[inner, inner]))
+
+
+def test_solve_matches_a_dense_solve():
+    spec = PanelSpec(n_elements=30)
+    x, y, _, _ = static_equilibrium(spec)
+    n = x.size
+    prm = kernel_parameters(spec, "imex")
+    fx, fy = np.random.default_rng(1).normal(size=(2, n))
+    dve_x, dve_y = np.array([1e-3, -2e-3]), np.array([5e-4, 3e-4])
+    lb = np.zeros((2 * n, implicit.BAND + 1))
+    dvx, dvy = np.zeros(n), np.zeros(n)
+    dt = 3e-5
+    assert implicit.implicit_velocity_change(x, y, fx, fy, prm, dt, dve_x, dve_y, lb, np.zeros(2 * n),
+                                             np.zeros(n - 1), np.zeros(n - 1), dvx, dvy)
+    implicit.assemble(x, y, prm, dt, lb, np.zeros(n - 1), np.zeros(n - 1))
+    a = np.zeros((2 * n, 2 * n))
+    for r in range(2 * n):
+        for col in range(max(0, r - implicit.BAND), r + 1):
+            a[r, col] = a[col, r] = lb[r, implicit.BAND + col - r]
+    dv_end = np.zeros(2 * n)
+    dv_end[[0, 1, 2 * n - 2, 2 * n - 1]] = [dve_x[0], dve_y[0], dve_x[1], dve_y[1]]
+    s = np.arange(n) / (n - 1)
+    carrier = np.column_stack([dve_x[0] + (dve_x[1] - dve_x[0]) * s, dve_y[0] + (dve_y[1] - dve_y[0]) * s]).ravel()
+    b = dt * np.column_stack([fx, fy]).ravel() + 0.5 * dt * prm[4] * prm[1] * carrier - a @ dv_end
+    inner = np.arange(2, 2 * n - 2)
+    ref = np.linalg.solve(a[np.ix_(inner, inner)], b[inner])
+    got = np.column_stack([dvx, dvy]).ravel()[inner]
+    assert np.max(np.abs(got - ref)) < 1e-10 * np.max(np.abs(ref))
+
+
+def _slope(spec, formulation, counts=(60, 120, 240, 480)):
+    h, dt = [], []
+    for n in counts:
+        sp = dataclasses.replace(spec, n_elements=n)
+        x, y, _, _ = static_equilibrium(sp)
+        h.append(sp.reference_length_m / n)
+        dt.append(stable_step(sp, x, y, formulation=formulation))
+    return float(np.polyfit(np.log(h), np.log(dt), 1)[0])
+
+
+@pytest.mark.parametrize("thickness_m", [0.0025, 0.006])
+def test_stable_step_scales_with_h_at_the_default_damping(thickness_m):
+    spec = PanelSpec(thickness_m=thickness_m)  # default damping (η = 0.01) and bending on
+    assert 0.8 <= _slope(spec, "imex") <= 1.2
+    assert _slope(spec, "explicit") > 1.6  # the diagnosis: about h² for the old formulation
+
+
+def test_bad_formulation_names_the_field():
+    with pytest.raises(ParameterError, match="formulation"):
+        SolverSettings(formulation="implicit")
+    spec = PanelSpec(n_elements=10)
+    x, y = np.linspace(0, SPAN, 11), np.zeros(11)
+    with pytest.raises(ParameterError, match="formulation"):
+        stable_step(spec, x, y, formulation="newmark")
+
+
+# --------------------------------------------------------------------------------------------------
+# the explicit formulation's dynamic references, ported
+
+
+def _zero_crossing_period(t, s):
+    i = np.flatnonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0)
+    tc = t[i] - s[i] * (t[i + 1] - t[i]) / (s[i + 1] - s[i])
+    assert tc.size >= 3
+    return 2.0 * (tc[-1] - tc[0]) / (tc.size - 1), tc.size
+
+
+@pytest.mark.parametrize("mode", [1, 2, 3])
+def test_pretensioned_string_frequencies(mode):
+    spec = PanelSpec(span_m=SPAN, slack_m=-0.01, bending=False, **FREE, **UNDAMPED)
+    lam = SPAN / spec.reference_length_m
+    T = float(spec.material.nominal_stress(lam)) * spec.thickness_m
+    m = spec.mass_per_area / lam
+    f_ref = mode / (2 * SPAN) * math.sqrt(T / m)
+    x = np.linspace(0.0, SPAN, spec.n_elements + 1)
+    y = 1e-4 * np.sin(mode * math.pi * x / SPAN)
+    z = np.zeros_like(x)
+    status, h = integrate_from_state(spec, x, y, z, z, 12.0 / f_ref, formulation="imex")
+    assert status == "ok"
+    period, n_cross = _zero_crossing_period(h["t_s"], h["y_m"][:, spec.n_elements // (2 * mode)])
+    assert n_cross >= 20
+    assert abs(1.0 / period / f_ref - 1) < 0.01
+
+
+def test_clamped_beam_first_frequency():
+    """Bending is implicit (average acceleration): its period elongation at the membrane's step is small."""
+    spec = PanelSpec(span_m=SPAN, slack_m=0.0, n_elements=60, bending=True, **FREE, **UNDAMPED)
+    bl = 4.730040744862704
+    f_ref = bl**2 / (2 * math.pi * SPAN**2) * math.sqrt(spec.bending_stiffness / spec.mass_per_area)
+    b = bl / SPAN
+    sig = (math.cosh(bl) - math.cos(bl)) / (math.sinh(bl) - math.sin(bl))
+    x = np.linspace(0.0, SPAN, 61)
+    phi = np.cosh(b * x) - np.cos(b * x) - sig * (np.sinh(b * x) - np.sin(b * x))
+    z = np.zeros_like(x)
+    status, h = integrate_from_state(spec, x, 1e-5 * phi / np.max(np.abs(phi)), z, z, 10.5 / f_ref,
+                                     record_hz=5000.0, formulation="imex")
+    assert status == "ok"
+    period, _ = _zero_crossing_period(h["t_s"], h["y_m"][:, 30])
+    assert abs(1.0 / period / f_ref - 1) < 0.02
+
+
+@pytest.mark.parametrize("bending", [False, True])
+def test_undamped_free_vibration_conserves_energy(bending):
+    """As the explicit formulation's test: 5 mm release of a pre-tensioned strip, 100 periods, the total of
+    strip_energy within 0.5 % of the vibration energy."""
+    spec = PanelSpec(span_m=SPAN, slack_m=-0.01, pressure_pa=0.0, gravity_m_s2=0.0, bending=bending, **UNDAMPED)
+    lam = SPAN / spec.reference_length_m
+    f1 = 1 / (2 * SPAN) * math.sqrt(float(spec.material.nominal_stress(lam)) * spec.thickness_m
+                                    / (spec.mass_per_area / lam))
+    xs, ys, _, _ = static_equilibrium(spec)
+    z = np.zeros_like(xs)
+    e_static = float(strip_energy(spec, xs, ys, z, z)["total"])
+    x = np.linspace(0.0, SPAN, spec.n_elements + 1)
+    y = 5e-3 * np.sin(math.pi * x / SPAN) ** 2
+    vx, vy = z.copy(), z.copy()
+    e0 = float(strip_energy(spec, x, y, vx, vy)["total"])
+    e_vib = e0 - e_static
+    totals, crossings = [], 0
+    for _ in range(10):
+        status, h = integrate_from_state(spec, x, y, vx, vy, 10.0 / f1, record_hz=2000.0, formulation="imex")
+        assert status == "ok"
+        totals.append(strip_energy(spec, h["x_m"], h["y_m"], h["vx_m_s"], h["vy_m_s"])["total"])
+        s = h["y_m"][:, spec.n_elements // 2] - ys[spec.n_elements // 2]
+        crossings += np.count_nonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0)
+        x, y, vx, vy = h["x_m"][-1], h["y_m"][-1], h["vx_m_s"][-1], h["vy_m_s"][-1]
+    assert crossings >= 190
+    drift = np.max(np.abs(np.concatenate(totals) - e0))
+    assert drift < 0.005 * e_vib, drift / e_vib
+
+
+@pytest.mark.parametrize("bending", [True, False])
+def test_uniform_translation_is_stress_free(bending):
+    spec = PanelSpec(span_m=SPAN, slack_m=0.0, bending=bending, **FREE)  # default damping on
+    V = (0.7, -0.4)
+    duration = 0.05
+    ts = np.linspace(0.0, 2 * duration, 9)
+    motion = SampledEndMotion(ts, V[0] * ts, V[1] * ts, V[0] * ts, V[1] * ts)
+    x = np.linspace(0.0, SPAN, spec.n_elements + 1)
+    y = np.zeros_like(x)
+    status, h = integrate_from_state(spec, x, y, np.full_like(x, V[0]), np.full_like(x, V[1]), duration,
+                                     end_motion=motion, formulation="imex")
+    assert status == "ok"
+    vm, s1 = surface_stresses(spec, h["x_m"], h["y_m"])
+    e0 = spec.material.initial_modulus
+    assert np.max(np.abs(vm)) < 1e-9 * e0 and np.max(np.abs(s1)) < 1e-9 * e0
+    t = h["t_s"][:, None]
+    assert np.max(np.abs(h["x_m"] - (x + V[0] * t))) < 1e-12
+    assert np.max(np.abs(h["vy_m_s"][:, 1:-1] - V[1])) < 1e-9
+
+
+def test_formulations_agree_on_a_forced_run():
+    """A sagging 6 mm panel (default spec, 60 elements) under out-of-phase end motion: the two time
+    integrations of one discretisation agree within 2 % on every reported peak and on the orbit."""
+    spec = PanelSpec()
+    motion = HarmonicEndMotion(13.0, 2e-3, 1e-3j, -2e-3, 1.5e-3)
+    out = {}
+    for form in ("explicit", "imex"):
+        r = simulate_panel(spec, motion, SolverSettings(formulation=form, max_cycles=120, window_periods=0))
+        assert r.ok and r.converged
+        out[form] = r
+    e, i = out["explicit"], out["imex"]
+    assert e.orbit == i.orbit
+    for name in ("max_acceleration_g", "max_velocity_m_s", "max_displacement_m", "mid_stress_pa",
+                 "edge_stress_pa"):
+        assert i.summary[name] == pytest.approx(e.summary[name], rel=0.02), name
