@@ -68,12 +68,9 @@ def test_matrix_is_mass_plus_damping_plus_bending_tangent():
     q0 = np.column_stack([x, y]).ravel()
     c = -_jacobian(f_of_v, v0, 1e-3)
     kb = -(_jacobian(f_of_q(spec), q0, 1e-7) - _jacobian(f_of_q(dataclasses.replace(spec, bending=False)), q0, 1e-7))
-    lb = np.zeros((2 * n, implicit.BAND + 1))
-    implicit.assemble(x, y, kernel_parameters(spec, "imex"), dt, lb, np.zeros(n - 1), np.zeros(n - 1))
-    a = np.zeros((2 * n, 2 * n))
-    for r in range(2 * n):
-        for col in range(max(0, r - implicit.BAND), r + 1):
-            a[r, col] = a[col, r] = lb[r, implicit.BAND + col - r]
+    blk = np.zeros((n, implicit.NBLK))
+    implicit.assemble(x, y, kernel_parameters(spec, "imex"), dt, blk, np.zeros(n - 1), np.zeros(n - 1))
+    a = implicit.dense_matrix(blk)
     inner = slice(2, 2 * n - 2)  # the matrix acts on the interior nodes (the ends are prescribed)
     mass = spec.mass_per_area * spec.reference_length_m / spec.n_elements
     ref = mass * np.eye(2 * n) + 0.5 * dt * c + 0.25 * dt**2 * kb
@@ -88,6 +85,28 @@ def test_matrix_is_mass_plus_damping_plus_bending_tangent():
     assert np.max(np.abs(a[inner, :2] - expected)) < 1e-6 * np.max(np.abs(ref[inner, inner]))
 
 
+def test_block_solve_is_exact_on_a_random_spd_matrix():
+    """The block Cholesky against numpy on a random symmetric positive definite block-pentadiagonal matrix
+    (no relation to the strip), and it reports an indefinite matrix instead of returning numbers."""
+    rng = np.random.default_rng(3)
+    n1 = 12
+    blk = rng.normal(size=(n1, implicit.NBLK))
+    a = implicit.dense_matrix(blk)
+    a += (np.abs(np.linalg.eigvalsh(a)).max() + 1.0) * np.eye(2 * n1)  # make it definite
+    for i in range(n1):
+        blk[i, 0], blk[i, 2] = a[2 * i, 2 * i], a[2 * i + 1, 2 * i + 1]
+    assert np.allclose(implicit.dense_matrix(blk), a)
+    r = rng.normal(size=(n1, 2))
+    rx, ry = r[:, 0].copy(), r[:, 1].copy()
+    assert implicit.block_cholesky_solve(blk, 2, n1 - 1, rx, ry)
+    inner = np.arange(4, 2 * (n1 - 1))
+    ref = np.linalg.solve(a[np.ix_(inner, inner)], r.ravel()[inner])
+    assert np.max(np.abs(np.column_stack([rx, ry]).ravel()[inner] - ref)) < 1e-12 * np.max(np.abs(ref))
+    blk_bad = np.zeros((n1, implicit.NBLK))
+    blk_bad[:, 0], blk_bad[:, 2] = -1.0, 1.0  # negative diagonal: not positive definite
+    assert not implicit.block_cholesky_solve(blk_bad, 0, n1, np.ones(n1), np.ones(n1))
+
+
 def test_solve_matches_a_dense_solve():
     spec = PanelSpec(n_elements=30)
     x, y, _, _ = static_equilibrium(spec)
@@ -95,16 +114,13 @@ def test_solve_matches_a_dense_solve():
     prm = kernel_parameters(spec, "imex")
     fx, fy = np.random.default_rng(1).normal(size=(2, n))
     dve_x, dve_y = np.array([1e-3, -2e-3]), np.array([5e-4, 3e-4])
-    lb = np.zeros((2 * n, implicit.BAND + 1))
+    blk = np.zeros((n, implicit.NBLK))
     dvx, dvy = np.zeros(n), np.zeros(n)
     dt = 3e-5
-    assert implicit.implicit_velocity_change(x, y, fx, fy, prm, dt, dve_x, dve_y, lb, np.zeros(2 * n),
-                                             np.zeros(n - 1), np.zeros(n - 1), dvx, dvy)
-    implicit.assemble(x, y, prm, dt, lb, np.zeros(n - 1), np.zeros(n - 1))
-    a = np.zeros((2 * n, 2 * n))
-    for r in range(2 * n):
-        for col in range(max(0, r - implicit.BAND), r + 1):
-            a[r, col] = a[col, r] = lb[r, implicit.BAND + col - r]
+    assert implicit.implicit_velocity_change(x, y, fx, fy, prm, dt, dve_x, dve_y, blk, np.zeros(n - 1),
+                                             np.zeros(n - 1), dvx, dvy)
+    implicit.assemble(x, y, prm, dt, blk, np.zeros(n - 1), np.zeros(n - 1))
+    a = implicit.dense_matrix(blk)
     dv_end = np.zeros(2 * n)
     dv_end[[0, 1, 2 * n - 2, 2 * n - 1]] = [dve_x[0], dve_y[0], dve_x[1], dve_y[1]]
     s = np.arange(n) / (n - 1)

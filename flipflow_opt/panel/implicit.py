@@ -15,55 +15,57 @@ the membrane stiffness with the damping centred (``C·(v_{n+½} + v_{n-½})/2``)
 whose limit ``2/ω_max`` scales with h. The corrections are O(dt²) in the force, so the scheme stays
 second-order accurate. The end nodes move as prescribed; their velocity change enters the right-hand side.
 
-The matrix is symmetric positive definite and banded (node i couples to i ± 2: half-bandwidth 5 in the
-dofs ``x_0, y_0, x_1, …``); it is stored by rows, ``L[r, BAND + c − r] = A[r, c]`` for ``c ≤ r`` (each
-row's band contiguous), and :func:`band_cholesky_solve` factors and solves it in place, O(n) per step.
+The matrix is symmetric positive definite and block-pentadiagonal in 2 × 2 node blocks (node i couples to
+i ± 2 through the turning angles). It is stored per node, ``blk[i] = (A_ii: a, b, c; A_i,i−1: 4 values;
+A_i,i−2: 4 values)`` (row-major 2 × 2 blocks, the lower triangle of the symmetric matrix), and
+:func:`block_cholesky_solve` factors and solves it in place with unrolled 2 × 2 algebra, O(n) per step.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from flipflow_opt.panel._jit import njit
 
-#: half-bandwidth of the implicit matrix in dofs (x_i, y_i interleaved; node i couples to i ± 2)
-BAND = 5
+#: entries per node of the block storage: A_ii (a, b, c), A_i,i−1 (4), A_i,i−2 (4)
+NBLK = 11
 
 
 @njit
-def _diag_block(lb, node, gx, gy, w):
-    """``A[node, node] += w·G·Gᵀ`` (2 × 2, lower triangle) for the node's gradient ``G = (gx, gy)``."""
-    r = 2 * node
-    lb[r, BAND] += w * gx * gx
-    lb[r + 1, BAND - 1] += w * gy * gx
-    lb[r + 1, BAND] += w * gy * gy
+def _diag_block(blk, node, gx, gy, w):
+    """``A[node, node] += w·G·Gᵀ`` for the node's gradient ``G = (gx, gy)``."""
+    blk[node, 0] += w * gx * gx
+    blk[node, 1] += w * gx * gy
+    blk[node, 2] += w * gy * gy
 
 
 @njit
-def _off_block(lb, na, ax, ay, nb, bx, by, w):
-    """``A[na, nb] += w·G_a·G_bᵀ`` (2 × 2) for nodes ``na > nb``."""
-    r = 2 * na
-    c = BAND + 2 * nb - r
-    lb[r, c] += w * ax * bx
-    lb[r, c + 1] += w * ax * by
-    lb[r + 1, c - 1] += w * ay * bx
-    lb[r + 1, c] += w * ay * by
+def _off_block(blk, na, ax, ay, nb, bx, by, w):
+    """``A[na, nb] += w·G_a·G_bᵀ`` (2 × 2, row-major) for ``na − nb`` = 1 or 2."""
+    o = 3 if na - nb == 1 else 7
+    blk[na, o] += w * ax * bx
+    blk[na, o + 1] += w * ax * by
+    blk[na, o + 2] += w * ay * bx
+    blk[na, o + 3] += w * ay * by
 
 
 @njit
-def assemble(x, y, prm, dt, lb, qx, qy):
-    """``M + dt/2·C + dt²/4·K_b`` of all nodes into ``lb`` (shape ``(2·(n + 1), BAND + 1)``, row storage,
-    overwritten). ``prm`` as in :func:`flipflow_opt.panel.kernel.forces`; ``qx, qy`` (length n) receive
+def assemble(x, y, prm, dt, blk, qx, qy):
+    """``M + dt/2·C + dt²/4·K_b`` of all nodes into ``blk`` (shape ``(n + 1, NBLK)``, overwritten).
+
+    ``prm`` as in :func:`flipflow_opt.panel.kernel.forces`; ``qx, qy`` (length n) receive
     ``∂φ_e/∂x_{e+1} = (−e_y, e_x)/l_e`` of every element (``∂φ_e/∂x_e`` is its negative)."""
     n = x.size - 1
     l0, mass, D, tau, ccar = prm[0], prm[1], prm[2], prm[3], prm[4]
     t, E0 = prm[8], prm[9]
-    lb[:, :] = 0.0
+    blk[:, :] = 0.0
     cm = 0.5 * dt * ccar * mass
     for i in range(n + 1):
         d = mass + (cm if 0 < i < n else 0.0)
-        lb[2 * i, BAND] = d
-        lb[2 * i + 1, BAND] = d
+        blk[i, 0] = d
+        blk[i, 2] = d
     cvis = 0.5 * dt * t * E0 * tau / l0  # membrane viscosity: N = t·E0·τ·(Δv·e)/l0 along e
     for e in range(n):
         dx = x[e + 1] - x[e]
@@ -75,99 +77,151 @@ def assemble(x, y, prm, dt, lb, qx, qy):
             le = math.sqrt(l2)
             ex = dx / le
             ey = dy / le
-            _diag_block(lb, e, ex, ey, cvis)
-            _diag_block(lb, e + 1, ex, ey, cvis)
-            _off_block(lb, e + 1, ex, ey, e, ex, ey, -cvis)
+            _diag_block(blk, e, ex, ey, cvis)
+            _diag_block(blk, e + 1, ex, ey, cvis)
+            _off_block(blk, e + 1, ex, ey, e, ex, ey, -cvis)
     if D <= 0.0:
         return
     wb = tau * 0.5 * dt + 0.25 * dt * dt  # bending: viscous k·τ and stiffness k, both on ∇θ·∇θᵀ
     # ∇θ_j = ∇φ_j − ∇φ_{j−1}: node j−1: q_{j−1}; node j: −q_j − q_{j−1}; node j+1: q_j (clamp directions fixed)
     w0 = prm[15] * wb
     if w0 > 0.0:
-        _diag_block(lb, 0, -qx[0], -qy[0], w0)
-        _diag_block(lb, 1, qx[0], qy[0], w0)
-        _off_block(lb, 1, qx[0], qy[0], 0, -qx[0], -qy[0], w0)
+        _diag_block(blk, 0, -qx[0], -qy[0], w0)
+        _diag_block(blk, 1, qx[0], qy[0], w0)
+        _off_block(blk, 1, qx[0], qy[0], 0, -qx[0], -qy[0], w0)
     wn = prm[16] * wb
     if wn > 0.0:
-        _diag_block(lb, n - 1, qx[n - 1], qy[n - 1], wn)
-        _diag_block(lb, n, -qx[n - 1], -qy[n - 1], wn)
-        _off_block(lb, n, -qx[n - 1], -qy[n - 1], n - 1, qx[n - 1], qy[n - 1], wn)
+        _diag_block(blk, n - 1, qx[n - 1], qy[n - 1], wn)
+        _diag_block(blk, n, -qx[n - 1], -qy[n - 1], wn)
+        _off_block(blk, n, -qx[n - 1], -qy[n - 1], n - 1, qx[n - 1], qy[n - 1], wn)
     w = D / l0 * wb
     for j in range(1, n):
         ax, ay = qx[j - 1], qy[j - 1]
         bx, by = -qx[j] - qx[j - 1], -qy[j] - qy[j - 1]
         cx, cy = qx[j], qy[j]
-        _diag_block(lb, j - 1, ax, ay, w)
-        _diag_block(lb, j, bx, by, w)
-        _diag_block(lb, j + 1, cx, cy, w)
-        _off_block(lb, j, bx, by, j - 1, ax, ay, w)
-        _off_block(lb, j + 1, cx, cy, j - 1, ax, ay, w)
-        _off_block(lb, j + 1, cx, cy, j, bx, by, w)
+        _diag_block(blk, j - 1, ax, ay, w)
+        _diag_block(blk, j, bx, by, w)
+        _diag_block(blk, j + 1, cx, cy, w)
+        _off_block(blk, j, bx, by, j - 1, ax, ay, w)
+        _off_block(blk, j + 1, cx, cy, j - 1, ax, ay, w)
+        _off_block(blk, j + 1, cx, cy, j, bx, by, w)
 
 
 @njit
-def band_cholesky_solve(lb, lo, hi, rhs):
-    """Solve ``A[lo:hi, lo:hi]·z = rhs[lo:hi]`` in place of ``rhs`` by Cholesky on the row-stored band
-    ``lb``, which is overwritten by the factor ``L`` (its diagonal stored as ``1/L_ii``: multiplications
-    instead of divisions). Returns False if ``A`` is not positive definite."""
-    p = BAND
+def block_cholesky_solve(blk, lo, hi, rx, ry):
+    """Solve ``A[lo:hi, lo:hi]·z = r[lo:hi]`` (node blocks ``lo … hi − 1``) in place of ``rx, ry``.
+
+    Block Cholesky ``A = L·Lᵀ``: per node ``L_i,i−2 = A_i,i−2·L_{i−2}^{−T}``, ``L_i,i−1 = (A_i,i−1 −
+    L_i,i−2·L_{i−1,i−2}ᵀ)·L_{i−1}^{−T}``, ``L_i·L_iᵀ = A_ii − Σ L_i,k·L_i,kᵀ``; ``blk`` is overwritten by the
+    factor (the diagonal blocks as ``(1/p, q, 1/r)`` of ``[[p, 0], [q, r]]``). Returns False if ``A`` is not
+    positive definite."""
     for i in range(lo, hi):
-        k0 = i - p if i - p > lo else lo
-        for j in range(k0, i):
-            s = lb[i, p + j - i]
-            for k in range(k0, j):
-                s -= lb[i, p + k - i] * lb[j, p + k - j]
-            lb[i, p + j - i] = s * lb[j, p]
-        s = lb[i, p]
-        for k in range(k0, i):
-            lik = lb[i, p + k - i]
-            s -= lik * lik
+        # F2 = A_i,i−2·L_{i−2}^{−T}; a row (u, v) times L^{−T} is (u/p, (v − u·q/p)/r)
+        a00 = a01 = a10 = a11 = 0.0
+        if i - 2 >= lo:
+            ip, q, ir = blk[i - 2, 0], blk[i - 2, 1], blk[i - 2, 2]
+            a00 = blk[i, 7] * ip
+            a01 = (blk[i, 8] - a00 * q) * ir
+            a10 = blk[i, 9] * ip
+            a11 = (blk[i, 10] - a10 * q) * ir
+        b00 = b01 = b10 = b11 = 0.0
+        if i - 1 >= lo:
+            g00, g01, g10, g11 = blk[i, 3], blk[i, 4], blk[i, 5], blk[i, 6]
+            if i - 2 >= lo:  # minus F2·L_{i−1,i−2}ᵀ (that factor block is in node i−1's slots 3..6)
+                h00, h01, h10, h11 = blk[i - 1, 3], blk[i - 1, 4], blk[i - 1, 5], blk[i - 1, 6]
+                g00 -= a00 * h00 + a01 * h01
+                g01 -= a00 * h10 + a01 * h11
+                g10 -= a10 * h00 + a11 * h01
+                g11 -= a10 * h10 + a11 * h11
+            ip, q, ir = blk[i - 1, 0], blk[i - 1, 1], blk[i - 1, 2]
+            b00 = g00 * ip
+            b01 = (g01 - b00 * q) * ir
+            b10 = g10 * ip
+            b11 = (g11 - b10 * q) * ir
+        a = blk[i, 0] - a00 * a00 - a01 * a01 - b00 * b00 - b01 * b01
+        b = blk[i, 1] - a00 * a10 - a01 * a11 - b00 * b10 - b01 * b11
+        c = blk[i, 2] - a10 * a10 - a11 * a11 - b10 * b10 - b11 * b11
+        if not (a > 0.0):
+            return False
+        p = math.sqrt(a)
+        q = b / p
+        s = c - q * q
         if not (s > 0.0):
             return False
-        lb[i, p] = 1.0 / math.sqrt(s)
-    for i in range(lo, hi):  # L·w = rhs
-        k0 = i - p if i - p > lo else lo
-        s = rhs[i]
-        for k in range(k0, i):
-            s -= lb[i, p + k - i] * rhs[k]
-        rhs[i] = s * lb[i, p]
+        blk[i, 0] = 1.0 / p
+        blk[i, 1] = q
+        blk[i, 2] = 1.0 / math.sqrt(s)
+        blk[i, 3], blk[i, 4], blk[i, 5], blk[i, 6] = b00, b01, b10, b11
+        blk[i, 7], blk[i, 8], blk[i, 9], blk[i, 10] = a00, a01, a10, a11
+    for i in range(lo, hi):  # L·w = r
+        u = rx[i]
+        v = ry[i]
+        if i - 1 >= lo:
+            u -= blk[i, 3] * rx[i - 1] + blk[i, 4] * ry[i - 1]
+            v -= blk[i, 5] * rx[i - 1] + blk[i, 6] * ry[i - 1]
+        if i - 2 >= lo:
+            u -= blk[i, 7] * rx[i - 2] + blk[i, 8] * ry[i - 2]
+            v -= blk[i, 9] * rx[i - 2] + blk[i, 10] * ry[i - 2]
+        u *= blk[i, 0]
+        rx[i] = u
+        ry[i] = (v - blk[i, 1] * u) * blk[i, 2]
     for i in range(hi - 1, lo - 1, -1):  # Lᵀ·z = w
-        k1 = i + p + 1 if i + p + 1 < hi else hi
-        s = rhs[i]
-        for k in range(i + 1, k1):
-            s -= lb[k, p + i - k] * rhs[k]
-        rhs[i] = s * lb[i, p]
+        u = rx[i]
+        v = ry[i]
+        if i + 1 < hi:
+            u -= blk[i + 1, 3] * rx[i + 1] + blk[i + 1, 5] * ry[i + 1]
+            v -= blk[i + 1, 4] * rx[i + 1] + blk[i + 1, 6] * ry[i + 1]
+        if i + 2 < hi:
+            u -= blk[i + 2, 7] * rx[i + 2] + blk[i + 2, 9] * ry[i + 2]
+            v -= blk[i + 2, 8] * rx[i + 2] + blk[i + 2, 10] * ry[i + 2]
+        v *= blk[i, 2]
+        ry[i] = v
+        rx[i] = (u - blk[i, 1] * v) * blk[i, 0]
     return True
 
 
 @njit
-def implicit_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, lb, rhs, qx, qy, dvx, dvy):
+def implicit_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, qy, dvx, dvy):
     """Velocity change of the interior nodes over one step (into ``dvx, dvy``) given the explicit forces
     ``fx, fy`` at ``x_n``, the step ``dt`` and the prescribed velocity changes of the two end nodes
     (``dvx_end[0]``: left, ``[1]``: right). Returns False if the matrix is not positive definite."""
     n = x.size - 1
-    assemble(x, y, prm, dt, lb, qx, qy)
+    assemble(x, y, prm, dt, blk, qx, qy)
     cm = prm[4] * prm[1]
-    for i in range(n + 1):
-        rhs[2 * i] = dt * fx[i]
-        rhs[2 * i + 1] = dt * fy[i]
-    # carrier damping: −cm·(Δv_i − Δv_carrier,i)/2 implicit, the carrier's part is known
     for i in range(1, n):
         s = i / n
-        rhs[2 * i] += 0.5 * dt * cm * (dvx_end[0] + (dvx_end[1] - dvx_end[0]) * s)
-        rhs[2 * i + 1] += 0.5 * dt * cm * (dvy_end[0] + (dvy_end[1] - dvy_end[0]) * s)
-    # the prescribed end dofs' columns move to the right-hand side
-    top = 2 * n  # first dof of the right end
-    for r in range(2, min(2 + BAND, top)):  # rows coupled to the left end's dofs 0, 1
-        for c in range(0, 2):
-            if r - c <= BAND:
-                rhs[r] -= lb[r, BAND + c - r] * (dvx_end[0] if c == 0 else dvy_end[0])
-    for c in range(top, top + 2):  # rows coupled to the right end's dofs 2n, 2n+1: A[r, c] = A[c, r]
-        for r in range(max(2, c - BAND), top):
-            rhs[r] -= lb[c, BAND + r - c] * (dvx_end[1] if c == top else dvy_end[1])
-    if not band_cholesky_solve(lb, 2, top, rhs):
-        return False
-    for i in range(1, n):
-        dvx[i] = rhs[2 * i]
-        dvy[i] = rhs[2 * i + 1]
-    return True
+        # carrier damping: −cm·(Δv_i − Δv_carrier,i)/2 implicit, the carrier's part is known
+        dvx[i] = dt * fx[i] + 0.5 * dt * cm * (dvx_end[0] + (dvx_end[1] - dvx_end[0]) * s)
+        dvy[i] = dt * fy[i] + 0.5 * dt * cm * (dvy_end[0] + (dvy_end[1] - dvy_end[0]) * s)
+    # the prescribed end nodes' columns move to the right-hand side: A_1,0, A_2,0 and A_n−1,n = A_n,n−1ᵀ, ...
+    ux, uy = dvx_end[0], dvy_end[0]
+    if n > 1:
+        dvx[1] -= blk[1, 3] * ux + blk[1, 4] * uy
+        dvy[1] -= blk[1, 5] * ux + blk[1, 6] * uy
+    if n > 2:
+        dvx[2] -= blk[2, 7] * ux + blk[2, 8] * uy
+        dvy[2] -= blk[2, 9] * ux + blk[2, 10] * uy
+    ux, uy = dvx_end[1], dvy_end[1]
+    if n > 1:
+        dvx[n - 1] -= blk[n, 3] * ux + blk[n, 5] * uy
+        dvy[n - 1] -= blk[n, 4] * ux + blk[n, 6] * uy
+    if n > 2:
+        dvx[n - 2] -= blk[n, 7] * ux + blk[n, 9] * uy
+        dvy[n - 2] -= blk[n, 8] * ux + blk[n, 10] * uy
+    return block_cholesky_solve(blk, 1, n, dvx, dvy)
+
+
+def dense_matrix(blk) -> np.ndarray:
+    """The symmetric matrix (dofs ``x_0, y_0, x_1, …``) of the block storage, for tests and inspection."""
+    n1 = blk.shape[0]
+    a = np.zeros((2 * n1, 2 * n1))
+    for i in range(n1):
+        r = 2 * i
+        a[r, r], a[r, r + 1], a[r + 1, r], a[r + 1, r + 1] = blk[i, 0], blk[i, 1], blk[i, 1], blk[i, 2]
+        for d, o in ((1, 3), (2, 7)):
+            if i - d >= 0:
+                c = 2 * (i - d)
+                block = np.array(blk[i, o:o + 4]).reshape(2, 2)
+                a[r:r + 2, c:c + 2] = block
+                a[c:c + 2, r:r + 2] = block.T
+    return a

@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from flipflow_opt.panel._jit import HAVE_NUMBA, njit  # noqa: F401 (HAVE_NUMBA is re-exported)
-from flipflow_opt.panel.implicit import implicit_velocity_change
+from flipflow_opt.panel.implicit import NBLK, implicit_velocity_change
 
 # status codes of run_segment
 OK, NONFINITE, DIVERGED, COLLAPSED, UNSTABLE_FORCED, TOO_MANY_STEPS = 0, 1, 2, 3, 4, 5
@@ -268,8 +268,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     imex = prm.size > FORMULATION and prm[FORMULATION] == IMEX
     acx = np.zeros(n + 1)  # the step's acceleration of the interior nodes
     acy = np.zeros(n + 1)
-    lb = np.zeros((2 * (n + 1), 6))
-    rhs = np.zeros(2 * (n + 1))
+    blk = np.zeros((n + 1, NBLK))
     qx = np.zeros(n)
     qy = np.zeros(n)
     dve_x = np.zeros(2)
@@ -314,7 +313,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
             dve_y[0] = (endp[1] - y[0]) / dt - vy[0]
             dve_x[1] = (endp[2] - x[n]) / dt - vx[n]
             dve_y[1] = (endp[3] - y[n]) / dt - vy[n]
-            if not implicit_velocity_change(x, y, fx, fy, prm, dth, dve_x, dve_y, lb, rhs, qx, qy, acx, acy):
+            if not implicit_velocity_change(x, y, fx, fy, prm, dth, dve_x, dve_y, blk, qx, qy, acx, acy):
                 state[0] = t
                 return NONFINITE, steps, nrec
             for i in range(1, n):

@@ -166,12 +166,34 @@ def kernel_parameters(spec: PanelSpec, formulation: str = "explicit") -> np.ndar
 
 
 def initial_guess(spec: PanelSpec) -> tuple[np.ndarray, np.ndarray]:
-    """Node positions of a parabolic sag whose length is the reference length (slack), or straight."""
+    """Node positions on a parabolic sag whose polygon has the reference length (slack), equally spaced
+    along its arc, so every element starts unstretched; straight (a slight sag) for no slack.
+
+    Nodes equally spaced in x would stretch the steep end elements by several per cent against the flat
+    middle ones on a deep sag, and Newton would start from nodal forces of hundreds of N/m."""
     n = spec.n_elements
     xi = np.linspace(0.0, 1.0, n + 1)
-    x = spec.span_m * xi
-    f = math.sqrt(3.0 * spec.span_m * spec.slack_m / 8.0) if spec.slack_m > 0 else 1e-3 * spec.span_m
-    return x, -4.0 * f * xi * (1.0 - xi)
+    if spec.slack_m <= 0:
+        return spec.span_m * xi, -4e-3 * spec.span_m * xi * (1.0 - xi)
+    from scipy.optimize import brentq
+
+    fine = np.linspace(0.0, 1.0, 40 * n + 1)
+
+    def shape(f):
+        xs, ys = spec.span_m * fine, -4.0 * f * fine * (1.0 - fine)
+        arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(xs), np.diff(ys)))])
+        return xs, ys, arc
+
+    def excess(f):
+        return shape(f)[2][-1] - spec.reference_length_m
+
+    f0 = math.sqrt(3.0 * spec.span_m * spec.slack_m / 8.0)  # the shallow-sag estimate
+    hi = f0
+    while excess(hi) < 0:
+        hi *= 2.0
+    xs, ys, arc = shape(brentq(excess, 0.0, hi, xtol=1e-12 * spec.span_m))
+    target = np.linspace(0.0, arc[-1], n + 1)
+    return np.interp(target, arc, xs), np.interp(target, arc, ys)
 
 
 #: meshes finer than this start Newton from the static shape of a mesh of COARSE_STATIC_ELEMENTS, interpolated

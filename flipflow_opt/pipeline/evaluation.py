@@ -22,7 +22,7 @@ from flipflow_opt.pipeline.design import Design
 PANEL_METRICS = (
     "panel_max_displacement_m", "panel_max_deflection_m", "panel_max_velocity_m_s", "panel_max_acceleration_g",
     "panel_max_acceleration_raw_g", "panel_max_stress_pa", "panel_mid_stress_pa", "panel_edge_stress_pa",
-    "panel_stress_range_pa", "panel_converged", "panel_period_multiple", "panel_orbit",
+    "panel_stress_range_pa", "panel_converged", "panel_period_multiple", "panel_orbit", "panel_n_elements",
 )
 BODY_METRICS = (
     "fixed_frame_acceleration_x_g", "floating_frame_acceleration_x_g", "fixed_frame_acceleration_y_g",
@@ -33,7 +33,8 @@ BODY_METRICS = (
 METRICS = PANEL_METRICS + BODY_METRICS + ("status",)
 #: Numeric metrics (what constraints and calibration targets may name).
 NUMERIC_METRICS = tuple(m for m in METRICS
-                        if m not in ("status", "panel_converged", "panel_period_multiple", "panel_orbit"))
+                        if m not in ("status", "panel_converged", "panel_period_multiple", "panel_orbit",
+                                     "panel_n_elements"))
 
 _PANEL_KEYS = {
     "panel_max_displacement_m": "max_displacement_m", "panel_max_deflection_m": "max_deflection_m",
@@ -140,6 +141,7 @@ def evaluate_with_panel(design: Design):
     rec["panel_converged"] = bool(res.converged)
     rec["panel_period_multiple"] = res.period_multiple
     rec["panel_orbit"] = res.orbit
+    rec["panel_n_elements"] = design.panel.n_elements
     rec["status"] = "ok"
     return rec, res
 
