@@ -1,4 +1,5 @@
-"""Shared fixtures: the dense-grid optimum of the two-variable optimisation problem (computed once per session)."""
+"""Shared fixtures: the dense-grid optimum of the two-variable optimisation problem (computed once per session),
+and the ``flipflow`` command run in this process."""
 
 from pathlib import Path
 
@@ -26,3 +27,24 @@ def grid_optimum():
     # the unconstrained optimum violates the limit: the constraint is what stops the search
     assert stress[int(np.argmax(acc))] > limit
     return {"acc": acc[i], "stress": stress[i], "params": pts[i]}
+
+
+class _Done:
+    def __init__(self, returncode, stderr):
+        self.returncode, self.stderr = returncode, stderr
+
+
+@pytest.fixture
+def flipflow(capsys, monkeypatch):
+    """The command in this process (cheaper than a fresh interpreter, and it shares this process's evaluation
+    cache): ``flipflow(*args, cwd=…)`` returns the exit code and standard error. Tests of processes (fresh-process
+    reproducibility, concurrent runs, kill -9) start their own."""
+    from flipflow_opt.study.cli import main
+
+    def run(*args, cwd):
+        monkeypatch.chdir(cwd)
+        capsys.readouterr()
+        code = main([str(a) for a in args])
+        return _Done(code, capsys.readouterr().err)
+
+    return run

@@ -151,8 +151,9 @@ def test_kill_minus_9_then_rerun_gives_exactly_the_budget(tmp_path):
     assert len(set(zip(done["param_k2x"], done["param_operating_hz"]))) == len(done)
 
 
-def test_changed_problem_is_refused_and_the_study_untouched(tmp_path):
-    assert _cli("run", TWO, "--name", "c", "--n-trials", 4, "--out", tmp_path, "--quiet", cwd=tmp_path).returncode == 0
+def test_changed_problem_is_refused_and_the_study_untouched(tmp_path, flipflow):
+    assert flipflow("run", TWO, "--name", "c", "--n-trials", 4, "--out", tmp_path, "--quiet",
+                    cwd=tmp_path).returncode == 0
     journal = tmp_path / "c" / "study.journal"
     before = journal.read_bytes()
     report = (tmp_path / "c" / "report.md").read_text()
@@ -160,39 +161,42 @@ def test_changed_problem_is_refused_and_the_study_untouched(tmp_path):
         assert f"| {case} |" in report
     changed = tmp_path / "changed.toml"
     changed.write_text(TWO.read_text().replace("upper = 500000.0", "upper = 450000.0"))
-    p = _cli("run", changed, "--name", "c", "--out", tmp_path, "--quiet", cwd=tmp_path)
+    p = flipflow("run", changed, "--name", "c", "--out", tmp_path, "--quiet", cwd=tmp_path)
     assert p.returncode == 2 and "different problem" in p.stderr and len(p.stderr.strip().splitlines()) == 1
     assert journal.read_bytes() == before and (tmp_path / "c" / "report.md").read_text() == report
     # a larger budget is not a different problem: it resumes
-    assert _cli("run", TWO, "--name", "c", "--n-trials", 6, "--out", tmp_path, "--quiet", cwd=tmp_path).returncode == 0
+    assert flipflow("run", TWO, "--name", "c", "--n-trials", 6, "--out", tmp_path, "--quiet",
+                    cwd=tmp_path).returncode == 0
     assert (pd.read_csv(tmp_path / "c" / "trials.csv")["state"] == "COMPLETE").sum() == 6
     # --force-new keeps the old study under a suffixed name
-    p = _cli("run", changed, "--name", "c", "--n-trials", 3, "--out", tmp_path, "--quiet", "--force-new", cwd=tmp_path)
+    p = flipflow("run", changed, "--name", "c", "--n-trials", 3, "--out", tmp_path, "--quiet", "--force-new",
+                 cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     old = [d for d in tmp_path.iterdir() if d.name.startswith("c.old-")]
     assert len(old) == 1 and (old[0] / "study.journal").read_bytes().startswith(before[:200])
 
 
-def test_report_rebuilds_outputs_from_storage(tmp_path):
-    assert _cli("run", TWO, "--name", "r", "--n-trials", 5, "--out", tmp_path, "--quiet", cwd=tmp_path).returncode == 0
+def test_report_rebuilds_outputs_from_storage(tmp_path, flipflow):
+    assert flipflow("run", TWO, "--name", "r", "--n-trials", 5, "--out", tmp_path, "--quiet",
+                    cwd=tmp_path).returncode == 0
     (tmp_path / "r" / "report.md").unlink()
     trials = (tmp_path / "r" / "trials.csv").read_text()
-    p = _cli("report", "r", "--out", tmp_path, "--quiet", cwd=tmp_path)
+    p = flipflow("report", "r", "--out", tmp_path, "--quiet", cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert (tmp_path / "r" / "report.md").is_file() and (tmp_path / "r" / "trials.csv").read_text() == trials
-    assert _cli("report", "nope", "--out", tmp_path, cwd=tmp_path).returncode == 2
+    assert flipflow("report", "nope", "--out", tmp_path, cwd=tmp_path).returncode == 2
 
 
-def test_no_feasible_design_exits_1(tmp_path):
+def test_no_feasible_design_exits_1(tmp_path, flipflow):
     cfg = tmp_path / "impossible.toml"
     cfg.write_text(TWO.read_text().replace("upper = 500000.0", "upper = 1.0"))
-    p = _cli("run", cfg, "--n-trials", 3, "--out", tmp_path, "--quiet", cwd=tmp_path)
+    p = flipflow("run", cfg, "--n-trials", 3, "--out", tmp_path, "--quiet", cwd=tmp_path)
     assert p.returncode == 1 and "no feasible design" in p.stderr
     assert "No feasible design" in (tmp_path / "two_variable" / "report.md").read_text()
 
 
-def test_unopenable_storage_exits_2(tmp_path):
-    p = _cli("run", TWO, "--storage", "sqlite:////nonexistent/dir/x.db", "--out", tmp_path, "--quiet", cwd=tmp_path)
+def test_unopenable_storage_exits_2(tmp_path, flipflow):
+    p = flipflow("run", TWO, "--storage", "sqlite:////nonexistent/dir/x.db", "--out", tmp_path, "--quiet", cwd=tmp_path)
     assert p.returncode == 2 and "storage" in p.stderr
 
 
@@ -212,6 +216,30 @@ def test_bad_optimise_config(edit, expected):
     with pytest.raises(ConfigError) as info:
         parse_config(data, "t.toml")
     assert expected in str(info.value)
+
+
+@pytest.mark.parametrize("edit, expected", [
+    (lambda d: d["design"]["variables"].update(xi={"low": 0.05, "high": 0.2}),
+     "design.variables.xi: unknown design variable: use a paper symbol (m1, m2, k1x"),
+    (lambda d: d["design"]["variables"].update(k2xx={"low": 5e4, "high": 6e4}), "did you mean 'k2x'?"),
+    (lambda d: d["method"].update(n_trial=5), "method.n_trial: unknown key; did you mean 'n_trials'"),
+    (lambda d: d["study"].update(sed=3), "study.sed: unknown key; did you mean 'seed'?"),
+    (lambda d: d["design"]["variables"]["k2x"].update(lo=1.0), "design.variables.k2x.lo: unknown key; did you mean"),
+    (lambda d: d["design"]["variables"]["k2x"].update(high=float("inf")),
+     "design.variables.k2x.high: inf is invalid: must be a finite number"),
+    (lambda d: d["design"]["variables"]["k2x"].update(low=70_000.0), "design.variables.k2x: low = 70000.0 must be < "
+                                                                      "high = 62000.0"),
+])
+def test_config_messages_name_one_key_path_and_suggest(edit, expected):
+    """One key path (no doubled names, no framework prefix such as "Value error,"), the bound that is wrong, and
+    the closest known names for a mistyped key or variable."""
+    data = load_config(TWO).model_dump(mode="json")
+    edit(data)
+    with pytest.raises(ConfigError) as info:
+        parse_config(data, "t.toml")
+    msg = str(info.value)
+    assert expected in msg, msg
+    assert "Value error" not in msg and "(got {" not in msg and "k2x.k2x" not in msg and len(msg.splitlines()) == 1
 
 
 def test_jobs_two_keeps_the_budget(tmp_path):

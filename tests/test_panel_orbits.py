@@ -21,14 +21,17 @@ def _with(design, **solver):
 
 def test_a_period_4_orbit_is_found_and_its_peaks_do_not_depend_on_the_cap():
     d = ff.Design.from_paper().replace_path("body.xi_x", 0.03)
-    recs = [ff.evaluate(_with(d, max_cycles=cap)) for cap in (200, 237, 301)]
+    # the three caps and the period-2 check run side by side (two processes); the window of the unsettled
+    # check is short (its peaks are not the subject)
+    *recs, two = ff.evaluate_many([*(_with(d, max_cycles=cap) for cap in (200, 237, 301)),
+                                   _with(d, max_cycles=200, max_period=2, window_periods=8, twin_periods=8)],
+                                  processes=2, cache=None)
     assert all(r["panel_orbit"] == "period-4" and r["panel_period_multiple"] == 4 for r in recs), \
         [r["panel_orbit"] for r in recs]
     assert all(r["panel_converged"] for r in recs)
     for key in KEYS:
         assert max(r[key] for r in recs) <= 1.005 * min(r[key] for r in recs), key
     # looking for period 2 at most (the first round's check) cannot settle it
-    two = ff.evaluate(_with(d, max_cycles=200, max_period=2))
     assert two["panel_orbit"] == "unsettled" and not two["panel_converged"]
 
 

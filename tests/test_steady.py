@@ -28,9 +28,15 @@ def _harmonic_fit(t, y, omega):
     return re + 1j * im
 
 
-def _integrate_one_direction(m1, m2, k1, r1, k2, r2, cells, force, omega, phase, t_end):
+def _integrate_one_direction(m1, m2, k1, r1, k2, r2, cells, force, omega, phase, start):
     """Independent time integration of one direction of eq (21): ``F cos(ωt − phase)`` on m1; the
-    shear spring is ``k2, r2`` plus Maxwell cells ``(k_i, tau_i)`` with damper states."""
+    shear spring is ``k2, r2`` plus Maxwell cells ``(k_i, tau_i)`` with damper states.
+
+    It starts from the state of the claimed steady solution ``start = (X1, X2)`` (complex amplitudes of
+    ``Re(X e^{iωt})``; the cells' states ``Q = U/(1 + iωτ)`` of ``U = X1 − X2``) and runs 14 periods: a
+    periodic solution of this linear damped system is unique, so the integration stays on it if the claim
+    is right and rings (at the frames' natural frequencies, decaying over seconds) if it is wrong; the
+    complex amplitude fitted over the last 10 periods is compared with the claim."""
     k_i = np.array([c[0] for c in cells])
     tau_i = np.array([c[1] for c in cells])
 
@@ -43,13 +49,31 @@ def _integrate_one_direction(m1, m2, k1, r1, k2, r2, cells, force, omega, phase,
         a2 = fs / m2
         return np.concatenate([[v1, v2, a1, a2], (u - q) / tau_i])
 
+    x1c, x2c = start
+    q0 = [((x1c - x2c) / (1 + 1j * omega * tau)).real for tau in tau_i]
+    s0 = np.array([x1c.real, x2c.real, (1j * omega * x1c).real, (1j * omega * x2c).real, *q0])
     n_per = 40
     period = 2 * math.pi / omega
+    t_end = 14 * period
     t_eval = np.arange(t_end - 10 * period, t_end, period / n_per)
-    sol = solve_ivp(rhs, (0.0, t_end), np.zeros(4 + len(cells)), method="DOP853", rtol=1e-11,
-                    atol=1e-14, t_eval=t_eval)
+    sol = solve_ivp(rhs, (0.0, t_end), s0, method="DOP853", rtol=1e-11, atol=1e-14, t_eval=t_eval)
     assert sol.success
     return _harmonic_fit(sol.t, sol.y[0], omega), _harmonic_fit(sol.t, sol.y[1], omega)
+
+
+def test_the_integration_check_detects_a_wrong_steady_solution():
+    """The check above is not vacuous: a claim 1 % off in amplitude (or 1° off in phase) leaves a transient
+    that the fit over the last 10 periods sees above the tests' 0.1 % tolerance."""
+    body = ScreenBody.from_paper(xi_x=0.03, z_x=12.0)
+    exc = Exciter.eccentric(0.02)
+    fr = 12.8
+    w = 2 * math.pi * fr
+    r = steady_response(body, np.array([fr]), exc)
+    s1, s2 = r.x1[0], r.x2[0]
+    for bad in (1.01, np.exp(1j * math.radians(1.0))):
+        x1, x2 = _integrate_one_direction(body.m1, body.m2, body.k1x, body.r1x, body.k2x, body.r2x, [],
+                                          exc.m0e * w**2, w, 0.0, (s1 * bad, s2 * bad))
+        assert max(abs(x1 - s1) / abs(s1), abs(x2 - s2) / abs(s2)) > 1e-3
 
 
 PARAMETER_SETS = [
@@ -74,8 +98,8 @@ def test_kelvin_voigt_steady_equals_long_time_integration(ps):
             k2 = body.k2x if d == "x" else body.k2y
             r1 = body.r1x if d == "x" else body.r1y
             r2 = body.r2x if d == "x" else body.r2y
-            X1, X2 = _integrate_one_direction(body.m1, body.m2, k1, r1, k2, r2, [], F, w, phase, 25.0)
             S1, S2 = (r.x1[j], r.x2[j]) if d == "x" else (r.y1[j], r.y2[j])
+            X1, X2 = _integrate_one_direction(body.m1, body.m2, k1, r1, k2, r2, [], F, w, phase, (S1, S2))
             # complex amplitudes (amplitude and phase together) within 0.1 %
             assert abs(X1 - S1) / abs(S1) < 1e-3, (d, fr)
             assert abs(X2 - S2) / abs(S2) < 1e-3, (d, fr)
@@ -94,7 +118,7 @@ def test_maxwell_cells_steady_equals_long_time_integration(ps):
         w = 2 * math.pi * fr
         F = 300.0
         S1, S2 = two_mass_response(M1, M2, iso.complex_stiffness(fr), shear.complex_stiffness(fr), F, w)
-        X1, X2 = _integrate_one_direction(M1, M2, k1, r1, k2, 0.0, cells, F, w, 0.0, 25.0)
+        X1, X2 = _integrate_one_direction(M1, M2, k1, r1, k2, 0.0, cells, F, w, 0.0, (S1, S2))
         assert abs(X1 - S1) / abs(S1) < 1e-3, fr
         assert abs(X2 - S2) / abs(S2) < 1e-3, fr
 

@@ -24,7 +24,6 @@ from flipflow_opt.optimise.liveness import claim, fail_stale_trials, owner_alive
 from flipflow_opt.optimise.runner import open_storage
 from flipflow_opt.optimise.storage_check import StorageDamaged, scan_journal
 from flipflow_opt.pipeline.version import MODEL_VERSION
-from flipflow_opt.study.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 TWO = ROOT / "tests" / "data" / "two_variable.toml"
@@ -35,23 +34,6 @@ def _cli(*args, cwd, timeout=300):
     """The command in a fresh process (for the tests of processes: concurrent runs, kill -9)."""
     return subprocess.run([sys.executable, "-m", "flipflow_opt.study.cli", *map(str, args)], capture_output=True,
                           text=True, timeout=timeout, cwd=cwd)
-
-
-class _Done:
-    def __init__(self, returncode, stderr):
-        self.returncode, self.stderr = returncode, stderr
-
-
-@pytest.fixture
-def flipflow(capsys, monkeypatch):
-    """The command in this process (cheaper than a fresh interpreter): ``flipflow(*args, cwd=…)``."""
-    def run(*args, cwd):
-        monkeypatch.chdir(cwd)
-        capsys.readouterr()
-        code = main([str(a) for a in args])
-        return _Done(code, capsys.readouterr().err)
-
-    return run
 
 
 def _params(df) -> list[tuple]:

@@ -32,6 +32,15 @@ DEFAULT_TIES = {"body.k1y": ("body.k1x", 1.0), "body.k2y": ("body.k2x", 2.0), "b
                 "body.z_y": ("body.z_x", 1.0)}
 
 
+def unknown_variable_hint(name: str) -> str:
+    """What a design variable may be, with the closest known names (difflib) as "did you mean"."""
+    import difflib
+
+    close = difflib.get_close_matches(name, list(ALIASES), n=2, cutoff=0.6)
+    hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+    return f"a paper symbol ({', '.join(ALIASES)}) or a dotted path of Design fields{hint}"
+
+
 def resolve(name: str) -> str:
     """Dotted design path of a variable name (alias or path)."""
     return ALIASES.get(name, name)
@@ -47,8 +56,11 @@ class Variable:
     log: bool = False
 
     def __post_init__(self):
-        if not (math.isfinite(self.low) and math.isfinite(self.high)) or self.low >= self.high:
-            raise ParameterError(f"{self.name}.low", self.low, f"finite and < high = {self.high}")
+        for bound in ("low", "high"):
+            if not math.isfinite(getattr(self, bound)):
+                raise ParameterError(f"{self.name}.{bound}", getattr(self, bound), "a finite number")
+        if self.low >= self.high:
+            raise ParameterError(f"{self.name}.low", self.low, f"< high = {self.high}")
         if self.log and self.low <= 0:
             raise ParameterError(f"{self.name}.low", self.low, "> 0 for a log-scaled variable")
 
@@ -132,7 +144,10 @@ class Problem:
         if len(set(names)) != len(names):
             raise ParameterError("variables", names, "unique names")
         for v in self.variables:
-            value = get_path(self.base, v.path)
+            try:
+                value = get_path(self.base, v.path)
+            except ParameterError:
+                raise ParameterError(v.name, v.name, unknown_variable_hint(v.name)) from None
             if not isinstance(value, float):
                 raise ParameterError(v.name, value, "a real-valued design field (see ALIASES or a dotted path)")
             replace_path(self.base, v.path, v.low)  # an init field that accepts its bound

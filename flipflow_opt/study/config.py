@@ -9,10 +9,13 @@ checked by the parameter dataclasses themselves, so config and code share one ru
 
 from __future__ import annotations
 
+import difflib
 import hashlib
 import json
 import re
 import tomllib
+import types
+import typing
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -281,17 +284,59 @@ def study_kinds() -> dict[str, StudyKind]:
     return dict(_KINDS)
 
 
-def format_validation_error(err: ValidationError) -> list[str]:
-    """One line per pydantic error: ``key.path: message (got value)``."""
+def _descend(t, part):
+    """The type reached from type ``t`` by one config key or list index ``part`` (None if unknown)."""
+    origin, args = typing.get_origin(t), typing.get_args(t)
+    if origin in (typing.Union, types.UnionType):
+        for a in args:
+            found = _descend(a, part)
+            if found is not None:
+                return found
+        return None
+    if origin in (list, tuple) and isinstance(part, int):
+        return args[0] if args else None
+    if origin is dict:
+        return args[1] if len(args) == 2 else None
+    if isinstance(t, type) and issubclass(t, BaseModel) and not isinstance(part, int):
+        f = t.model_fields.get(part)
+        return f.annotation if f is not None else None
+    return None
+
+
+def _models(t):
+    """The config tables (pydantic models) a type may be."""
+    if isinstance(t, type) and issubclass(t, BaseModel):
+        return [t]
+    return [m for a in typing.get_args(t) for m in _models(a)]
+
+
+def did_you_mean(schema: type, loc: tuple) -> str:
+    """``"; did you mean 'seed'?"`` for an unknown key at ``loc`` of ``schema``, or ""."""
+    t = schema
+    for part in loc[:-1]:
+        t = _descend(t, part)
+        if t is None:
+            return ""
+    keys = [k for m in _models(t) for k in m.model_fields]
+    close = difflib.get_close_matches(str(loc[-1]), keys, n=2, cutoff=0.6)
+    return f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+
+
+def format_validation_error(err: ValidationError, schema: type | None = None) -> list[str]:
+    """One line per pydantic error: ``key.path: message (got value)``, without pydantic's prefixes; an
+    unknown key gets the closest known keys of its table (``schema``: the config class)."""
     lines = []
     for e in err.errors():
         loc = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in e["loc"]).lstrip(".")
         msg = e["msg"]
         if e["type"] == "extra_forbidden":
-            msg = "unknown key"
+            msg = "unknown key" + (did_you_mean(schema, e["loc"]) if schema is not None else "")
         elif e["type"] == "missing":
             msg = "required key is missing"
-        got = "" if e["type"] == "missing" else f" (got {e['input']!r})"
+        elif e["type"] == "value_error":
+            msg = msg.removeprefix("Value error, ")
+        table = isinstance(e.get("input"), dict)  # a table's own check: its keys are in the message
+        got = "" if e["type"] == "missing" or table else f" (got {e['input']!r})"
         lines.append(f"{loc}: {msg}{got}")
     return lines
 
@@ -308,7 +353,7 @@ def parse_config(data: dict, source: str = "<config>") -> StudyConfig:
     try:
         cfg = kinds[kind].config_cls.model_validate(data)
     except ValidationError as err:
-        lines = format_validation_error(err)
+        lines = format_validation_error(err, kinds[kind].config_cls)
         more = f" (and {len(lines) - 1} more: {'; '.join(lines[1:])})" if len(lines) > 1 else ""
         raise ConfigError(f"{source}: {lines[0]}{more}") from None
     try:

@@ -19,13 +19,13 @@ from flipflow_opt.optimise.robustness import (
     Robustness,
     drift_regressions,
     regression_sweep_designs,
-    single_drift_designs,
 )
 from flipflow_opt.optimise.runner import joins
 from flipflow_opt.optimise.samplers import sampler_settings
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.pipeline.version import MODEL_VERSION, stored_model_version
 from flipflow_opt.study import plots
+from flipflow_opt.study.drift_review import drift_points, drift_rows, violations
 from flipflow_opt.study.output import write_json
 from flipflow_opt.study.plots import markdown_table
 from flipflow_opt.study.problem_hash import stored_hash_version
@@ -90,7 +90,7 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
     if best is not None:
         bd = problem.design({v.name: float(best[f"param_{v.name}"]) for v in problem.variables})
         follow = problem.drift_followers()
-        for label, d in single_drift_designs(bd, drift, follow):
+        for label, d in drift_points(bd, drift, follow):
             extra.append(d)
             drift_labels.append(label)
         if bd.body.xi_x is not None:  # the paper's regressions through the best design (their validity domain)
@@ -260,6 +260,10 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
              f"Method `{cfg.method.name}`, seed {cfg.study.seed}, {len(df)} trials in storage ({n_fail} failed, "
              f"of which {n_stale} stale), problem hash `{str(study.user_attrs.get('problem_hash'))[:12]}`, "
              f"storage `{redact_url(storage_url)}`, model version {stored_model_version(study.user_attrs)}.", ""]
+    bad = violations(problem, drift) if best is not None else []
+    if bad:
+        lines[4:4] = ["**Warning: the best design violates a constraint under damping drift** (table "
+                      "\"Best feasible design\" below):", "", *(f"- {v}" for v in bad), ""]
     if stored_model_version(study.user_attrs) != MODEL_VERSION:
         lines += [f"**Model version:** the trials were evaluated by model version "
                   f"{stored_model_version(study.user_attrs)}; the installed model is version {MODEL_VERSION}, which "
@@ -285,20 +289,17 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
                 margins.append({"constraint": f"{c.metric} ≥ {c.lower:g}", "value": _fmt(v),
                                 "margin": f"{100 * (v - c.lower) / abs(c.lower):+.2f} %"})
         margins += _robust_margins(cfg, best)
-        base = float(best[o0.metric])
-        drift_rows = [{"drift": lab, o0.metric: _fmt(r.get(o0.metric)),
-                       "change": (f"{100 * (float(r[o0.metric]) / base - 1):+.1f} %" if r.get("status") == "ok"
-                                  else r.get("status")),
-                       "settled": r.get("panel_converged")} for lab, r in drift]
+        table = drift_rows(problem, o0.metric, float(best[o0.metric]), drift)
         lines += ["## Best feasible design", "",
                   f"Trial {int(best['trial'])} (`best.json` has the design, the physical "
                   "dampers r1, r2 and the loss factor).", "", markdown_table(rows), "",
                   "Constraint margins at the best design (positive: inside the limit):", "",
                   markdown_table(margins) if margins else "none", "",
-                  f"Sensitivity of the best design to ±{100 * _drift(cfg):g} % drift of the rubber damping (ageing, "
-                  "temperature), one parameter at a time; `xi_y`, `z_y` drift with their x values where the "
-                  "problem ties them:", "",
-                  markdown_table(drift_rows), "", f"Pareto set: {len(pareto)} feasible non-dominated trials "
+                  f"The best design under ±{100 * _drift(cfg):g} % drift of the rubber damping (ageing, "
+                  "temperature): one parameter at a time, then the corners of the drift box; `xi_y`, `z_y` drift "
+                  "with their x values where the problem ties them. Every constraint with its margin (✗: "
+                  "violated):", "",
+                  markdown_table(table), "", f"Pareto set: {len(pareto)} feasible non-dominated trials "
                   "(`pareto.csv`, figure `pareto_front`).", ""]
     lines += _robustness_section(cfg, study, best)
     lines += _regression_section(regressions, best)

@@ -170,8 +170,7 @@ class OptimiseStudyConfig(StudyConfig):
         base = self.machine.build_design()
         variables = []
         for name, v in self.design.variables.items():
-            variables.append(with_key_prefix(f"design.variables.{name}",
-                                             lambda n=name, v=v: Variable(n, v.low, v.high, v.log)))
+            variables.append(with_key_prefix("design.variables", lambda n=name, v=v: Variable(n, v.low, v.high, v.log)))
         known = PROBLEM_METRICS if self.robustness is not None else NUMERIC_METRICS
         for i, o in enumerate(self.objectives):
             if o.metric not in known:
@@ -192,9 +191,10 @@ class OptimiseStudyConfig(StudyConfig):
             return Problem(base, tuple(variables), objectives, tuple(constraints),
                            ties=dict(DEFAULT_TIES) if self.design.ties else {},
                            unconverged_infeasible=self.design.unconverged_infeasible, robustness=robust)
-        except ValueError as err:
-            field = getattr(err, "field", "")
-            raise ConfigError(f"design.variables.{field}: {err}") from None
+        except ParameterError as err:
+            if err.field in self.design.variables and err.value == err.field:  # an unknown variable name
+                raise ConfigError(f"design.variables.{err.field}: unknown design variable: use {err.allowed}") from None
+            raise config_error(f"design.variables.{err.field}", err.value, err.allowed) from None
 
     def _robustness(self, base) -> Robustness | None:
         """The robustness spec (None without a ``[robustness]`` table); checks the machine can drift."""
