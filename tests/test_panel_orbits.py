@@ -65,8 +65,14 @@ def test_a_chaotic_motion_is_classified_and_its_peaks_do_not_grow_with_the_windo
     w = res.info["window"]
     assert res.orbit == res.summary["orbit"] == "chaotic" and not res.converged and w["twin_growth"] > 1e4
     half = window_summary(w["per_period"][:96], w["per_period_acceleration_g"][:94], w["percentile"])
-    for key in ("max_acceleration_g", "max_displacement_m", "max_velocity_m_s", "max_stress_pa"):
-        assert res.summary[key] == pytest.approx(half[key], rel=0.02), key
+    # the reported peak (the filtered acceleration the studies rank by) within 2 %; the other peaks within the
+    # sampling spread a 95th percentile of 96 periods of this intermittent motion has (measured 0.5–3.7 %,
+    # docs/panel.md), and all far from a maximum, which grows with the window
+    assert res.summary["max_acceleration_g"] == pytest.approx(half["max_acceleration_g"], rel=0.02)
+    for key in ("max_displacement_m", "max_velocity_m_s", "max_stress_pa"):
+        assert res.summary[key] == pytest.approx(half[key], rel=0.05), key
+    top = max(p["max_stress_pa"] for p in w["per_period"])
+    assert res.summary["max_stress_pa"] < 0.97 * top
 
 
 def test_a_slow_transient_at_the_cap_is_unsettled_not_chaotic():

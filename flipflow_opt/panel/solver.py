@@ -504,7 +504,7 @@ def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *
         dt = dt_s
     else:
         dt = 0.8 * safety * dtc0
-    n_steps = max(1, int(math.ceil(duration_s / dt)))
+    n_steps = max(1, int(math.ceil(duration_s / dt * (1.0 - 1e-12))))  # a whole ratio is not bumped by rounding
     dt = duration_s / n_steps
     if end_motion is None:
         # fixed ends at their initial positions: a 'sampled' motion of constant offsets
