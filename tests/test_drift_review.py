@@ -1,5 +1,6 @@
 """Every constraint at every damping-drift point of the best design (flipflow_opt/study/drift_review.py), and
-the report's warning when one is violated (a manufactured corner record in a real study's report)."""
+the report's warning when one is violated (a manufactured corner record in a real study's report); the report's
+plots carry physical axis names with units and labelled limits as SVG text."""
 
 import dataclasses
 from pathlib import Path
@@ -56,6 +57,10 @@ def test_the_report_opens_with_a_violated_drift_corner(tmp_path, flipflow, monke
     report's first lines name that corner and the constraint."""
     assert flipflow("run", TWO, "--name", "w", "--n-trials", 4, "--out", tmp_path, "--quiet",
                     cwd=tmp_path).returncode == 0
+    svg = (tmp_path / "w" / "pareto_front.svg").read_text()  # review plots: text kept as text, units, limits
+    assert "<text" in svg and "panel max stress [kPa]" in svg and "panel max acceleration [g]" in svg
+    assert "upper limit 500 kPa" in svg and "panel_max_stress_pa" not in svg
+    assert "panel max acceleration [g]" in (tmp_path / "w" / "convergence.svg").read_text()
     real = optimise_report.evaluate_many
 
     def manufactured(designs, **kw):

@@ -154,23 +154,30 @@ def _best_json(problem, best) -> dict:
 
 def _figures(stage, cfg, df, pareto, paper_rec, xm, ym, importance):
     ok = df[df["state"] == "COMPLETE"]
+    (xlab, fx), (ylab, fy) = plots.metric_axis(xm), plots.metric_axis(ym)
     fig = Figure(figsize=(6.5, 4.5))
     ax = fig.subplots()
     inf = ok[~ok["feasible"]]
-    ax.scatter(inf[xm].astype(float), inf[ym].astype(float), c="0.7", s=14, label="infeasible")
+    ax.scatter(inf[xm].astype(float) * fx, inf[ym].astype(float) * fy, c="0.7", s=14, label="infeasible")
     fe = ok[ok["feasible"]]
-    ax.scatter(fe[xm].astype(float), fe[ym].astype(float), c="tab:blue", s=18, label="feasible")
+    ax.scatter(fe[xm].astype(float) * fx, fe[ym].astype(float) * fy, c="tab:blue", s=18, label="feasible")
     if len(pareto):
-        ax.plot(pareto[xm].astype(float), pareto[ym].astype(float), "-o", c="tab:red", ms=5,
+        ax.plot(pareto[xm].astype(float) * fx, pareto[ym].astype(float) * fy, "-o", c="tab:red", ms=5,
                 label="Pareto front (feasible)")
     for c in cfg.constraints:
-        if c.metric == xm and c.upper is not None:
-            ax.axvline(c.upper, ls="--", c="k", lw=1, label=f"limit {c.upper:g}")
+        for bound, word in ((c.upper, "upper"), (c.lower, "lower")):
+            if bound is None:
+                continue
+            if c.metric == xm:
+                ax.axvline(bound * fx, ls="--", c="k", lw=1, label=f"{word} limit {plots.value_with_unit(xm, bound)}")
+            elif c.metric == ym:
+                ax.axhline(bound * fy, ls=":", c="k", lw=1, label=f"{word} limit {plots.value_with_unit(ym, bound)}")
     if paper_rec.get("status") == "ok":
-        ax.scatter([paper_rec[xm]], [paper_rec[ym]], marker="*", s=160, c="gold", edgecolors="k", zorder=5,
-                   label="paper's design (the machine's base)")
-    ax.set_xlabel(xm)
-    ax.set_ylabel(ym)
+        ax.scatter([paper_rec[xm] * fx], [paper_rec[ym] * fy], marker="*", s=160, c="gold", edgecolors="k",
+                   zorder=5, label="paper's design (the machine's base)")
+    ax.set_xlabel(xlab)
+    ax.set_ylabel(ylab)
+    ax.ticklabel_format(axis="both", style="plain", useOffset=False)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
     ax.set_title(f"study {cfg.study.name or ''}: trials and Pareto front", fontsize=10)
@@ -178,16 +185,17 @@ def _figures(stage, cfg, df, pareto, paper_rec, xm, ym, importance):
     plots.save_figure(fig, stage / "pareto_front")
     # convergence
     o0 = cfg.objectives[0]
+    olab, fo = plots.metric_axis(o0.metric)
     fig = Figure(figsize=(6.5, 3.5))
     ax = fig.subplots()
     vals = np.where(df["feasible"], df[o0.metric].astype(float) if o0.metric in df else np.nan, np.nan)
     run = (np.fmax.accumulate(np.nan_to_num(vals, nan=-np.inf)) if o0.direction == "maximize"
            else np.fmin.accumulate(np.nan_to_num(vals, nan=np.inf)))
     run = np.where(np.isfinite(run), run, np.nan)
-    ax.plot(df["trial"], vals, "o", ms=3, c="tab:blue", label="feasible trial")
-    ax.plot(df["trial"], run, "-", c="tab:red", label="best feasible so far")
+    ax.plot(df["trial"], vals * fo, "o", ms=3, c="tab:blue", label="feasible trial")
+    ax.plot(df["trial"], run * fo, "-", c="tab:red", label="best feasible so far")
     ax.set_xlabel("trial")
-    ax.set_ylabel(o0.metric)
+    ax.set_ylabel(olab)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=7)
     fig.tight_layout()

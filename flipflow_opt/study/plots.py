@@ -9,12 +9,39 @@ from matplotlib.figure import Figure
 
 
 def save_figure(fig: Figure, stem: Path) -> list[Path]:
-    """Save ``fig`` as ``stem.png`` (150 dpi) and ``stem.svg``; return the paths."""
+    """Save ``fig`` as ``stem.png`` (150 dpi) and ``stem.svg`` (text kept as text, ``svg.fonttype = "none"``,
+    so a reviewer can search and copy labels); return the paths."""
+    import matplotlib
+
     stem = Path(stem)
     paths = [stem.with_suffix(".png"), stem.with_suffix(".svg")]
     fig.savefig(paths[0], dpi=150, bbox_inches="tight")
-    fig.savefig(paths[1], bbox_inches="tight")
+    with matplotlib.rc_context({"svg.fonttype": "none"}):
+        fig.savefig(paths[1], bbox_inches="tight")
     return paths
+
+
+#: metric-name suffix → (unit shown, factor from the stored SI value), longest suffix first
+_UNITS = (("_n_s_m", "N·s/m", 1.0), ("_m_s", "m/s", 1.0), ("_pa", "kPa", 1e-3), ("_hz", "Hz", 1.0),
+          ("_deg", "deg", 1.0), ("_g", "g", 1.0), ("_m", "mm", 1e3), ("_w", "W", 1.0), ("_n", "N", 1.0))
+
+
+def metric_axis(name: str) -> tuple[str, float]:
+    """Axis label with its unit and the factor to apply to stored values, e.g. ``panel_max_stress_pa`` →
+    ``("panel max stress [kPa]", 1e-3)``; names without a unit suffix are returned as they are."""
+    if name == "operating_hz":
+        return "operating frequency [Hz]", 1.0
+    for suffix, unit, factor in _UNITS:
+        if name.endswith(suffix):
+            return f"{name[: -len(suffix)].replace('_', ' ')} [{unit}]", factor
+    return name.replace("_", " "), 1.0
+
+
+def value_with_unit(name: str, value: float) -> str:
+    """``700 kPa`` for ``panel_max_stress_pa`` = 7e5 (the unit of :func:`metric_axis`)."""
+    label, factor = metric_axis(name)
+    unit = label.rsplit("[", 1)[1].rstrip("]") if "[" in label else ""
+    return f"{value * factor:g} {unit}".strip()
 
 
 def curve_family(freq_hz, families: list[tuple[str, dict]], ylabel: str, marks: dict | None = None,
