@@ -3,13 +3,13 @@
 1. Stable step [µs] at the static state of ``Design.from_paper()``'s panel for 60–480 elements: explicit
    with the default damping, with bending off, with η = 0, with both off; IMEX at the default damping.
    Slopes of log dt against log h.
-2. Cost of one step (µs, node-steps per second) of both kernels on the same state, one run of ``--periods``
-   excitation periods each (``n_cycles``), and their ratio.
+2. Cost of one step (µs, node-steps per second) of both kernels, ``kernel.run_segment`` timed alone over a
+   run of ``--periods`` excitation periods each (``n_cycles``), and their ratio.
 3. Equal accuracy: ``evaluate`` of ``Design.from_paper()`` with both formulations at ``--elements``
    (default 120; ``--elements 240`` takes minutes for the explicit one): wall time, its ratio, and every
    reported peak of both (they must agree within 2 %).
 
-    python benchmarks/bench_imex.py [--elements 120] [--periods 3]
+    python benchmarks/bench_imex.py [--elements 120] [--periods 6]
 """
 
 from __future__ import annotations
@@ -17,11 +17,13 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import time
+from unittest import mock
 
 import numpy as np
 from _common import machine_info
+from bench_panel import Timed
 
-from flipflow_opt.panel import SolverSettings, simulate_panel, stable_step, static_equilibrium
+from flipflow_opt.panel import SolverSettings, kernel, simulate_panel, stable_step, static_equilibrium
 from flipflow_opt.pipeline.design import Design
 from flipflow_opt.pipeline.evaluation import end_motion, evaluate
 
@@ -59,10 +61,10 @@ def step_cost(design, periods):
         for form in ("explicit", "imex"):
             settings = SolverSettings(formulation=form, n_cycles=periods)
             simulate_panel(panel, motion, dataclasses.replace(settings, n_cycles=1))  # compile / load
-            t0 = time.perf_counter()
-            r = simulate_panel(panel, motion, settings)
-            wall = time.perf_counter() - t0
-            out[form] = (wall / r.steps, r.steps * (n + 1) / wall)
+            timer = Timed(kernel.run_segment)  # the stepping alone, as benchmarks/bench_panel.py
+            with mock.patch.object(kernel, "run_segment", timer):
+                r = simulate_panel(panel, motion, settings)
+            out[form] = (timer.seconds / r.steps, r.steps * (n + 1) / timer.seconds)
         (ue, re_), (ui, ri) = out["explicit"], out["imex"]
         print(f"| {n} | {1e6 * ue:.1f} | {1e6 * ui:.1f} | {ui / ue:.2f} | {re_ / 1e6:.2f} | {ri / 1e6:.2f} |")
 
@@ -92,7 +94,7 @@ def equal_accuracy(design, n):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--elements", type=int, default=120)
-    ap.add_argument("--periods", type=int, default=3)
+    ap.add_argument("--periods", type=int, default=6)
     args = ap.parse_args()
     print(machine_info())
     design = Design.from_paper()

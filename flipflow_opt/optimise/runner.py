@@ -14,6 +14,7 @@ from __future__ import annotations
 import datetime
 import logging
 import multiprocessing as mp
+import os
 import time
 import warnings
 
@@ -57,9 +58,48 @@ def fail_stale(study, *, heartbeat_s: int = DEFAULT_HEARTBEAT_S, rdb: bool | Non
     return len(fail_stale_trials(study, heartbeat_s=heartbeat_s, rdb=rdb))
 
 
-def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> bool:
+def best_feasible(problem: Problem, trials) -> float | None:
+    """The first objective's best value over the feasible completed trials (None if there is none)."""
+    vals = [t.values[0] for t in trials if t.state == TrialState.COMPLETE and t.values
+            and all(c <= 0 for c in t.user_attrs.get("constraints", []))]
+    if not vals:
+        return None
+    return max(vals) if problem.objectives[0].direction == "maximize" else min(vals)
+
+
+def _clock(seconds: float) -> str:
+    m, s = divmod(int(round(seconds)), 60)
+    h, m = divmod(m, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
+
+
+def progress_text(problem: Problem, objs, cons, *, n_done: int, budget: int, elapsed_s: float, done_here: int,
+                  best: float | None) -> str:
+    """One trial's progress: objective, feasibility, the binding constraint and its margin, the count, elapsed
+    time, an ETA from this process's rate and the best feasible value so far."""
+    parts = [", ".join(f"{o.metric} = {v:.4g}" for o, v in zip(problem.objectives, objs))]
+    if cons:
+        labels = problem.constraint_labels()
+        i = max(range(len(cons)), key=lambda j: cons[j])  # the binding (largest) constraint value
+        feas = all(c <= 0 for c in cons)
+        parts.append(("feasible" if feas else "infeasible") + f"; binding {labels[i]} margin {-100 * cons[i]:+.2f} %")
+    else:
+        feas = True
+    if feas and (best is None or (objs[0] > best if problem.objectives[0].direction == "maximize"
+                                  else objs[0] < best)):
+        best = objs[0]
+    eta = elapsed_s / done_here * max(0, budget - n_done) if done_here else None
+    parts.append(f"{n_done}/{budget} done, {_clock(elapsed_s)} elapsed"
+                 + (f", ETA {_clock(eta)}" if eta is not None else "")
+                 + (f", best {best:.4g}" if best is not None else ", no feasible design yet"))
+    return "; ".join(parts)
+
+
+def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int, progress: dict | None = None) -> bool:
     """Evaluate one asked trial and tell the result (a failed evaluation is a failed trial with its reason).
-    Returns False when the result was dropped because another worker had failed the trial as stale."""
+    Returns False when the result was dropped because another worker had failed the trial as stale.
+    ``progress`` (``n_done`` before this trial, ``t0`` of the process, ``done_here``, ``best``) adds the count,
+    elapsed time, ETA and best so far to the trial's log line."""
     t0 = time.perf_counter()
     try:
         design = problem.design(trial.params)
@@ -71,14 +111,15 @@ def run_trial(study, problem: Problem, trial, *, quiet: bool, budget: int) -> bo
     try:
         if corners is not None:
             trial.set_user_attr("robust_corners", corners)
-        _tell(study, problem, trial, rec, objs, cons, time.perf_counter() - t0, quiet)
+        _tell(study, problem, trial, rec, objs, cons, time.perf_counter() - t0, quiet, budget, progress)
     except optuna.exceptions.UpdateFinishedTrialError:  # failed as stale by another worker meanwhile
         log.warning("trial %d: failed as stale by another worker; its result is dropped", trial.number)
         return False
     return True
 
 
-def _tell(study, problem: Problem, trial, rec: dict, objs, cons, duration_s: float, quiet: bool) -> None:
+def _tell(study, problem: Problem, trial, rec: dict, objs, cons, duration_s: float, quiet: bool, budget: int = 0,
+          progress: dict | None = None) -> None:
     trial.set_user_attr("metrics", rec)
     trial.set_user_attr("code_version", code_version())
     trial.set_user_attr("duration_s", duration_s)
@@ -91,13 +132,19 @@ def _tell(study, problem: Problem, trial, rec: dict, objs, cons, duration_s: flo
         for i, c in enumerate(cons):  # read by the TPE and NSGA-II samplers (Optuna >= 5)
             trial.set_constraint(f"c{i:02d}", c)
         told = study.tell(trial, objs, skip_if_finished=True)
-        feas = all(c <= 0 for c in cons)
-        text = ", ".join(f"{o.metric} = {v:.4g}" for o, v in zip(problem.objectives, objs)) + \
-            ("" if feas else " (infeasible)")
+        if progress is None:
+            feas = all(c <= 0 for c in cons)
+            text = ", ".join(f"{o.metric} = {v:.4g}" for o, v in zip(problem.objectives, objs)) + \
+                ("" if feas else " (infeasible)")
+        else:
+            text = progress_text(problem, objs, cons, n_done=progress["n_done"] + 1, budget=budget,
+                                 elapsed_s=time.perf_counter() - progress["t0"], done_here=progress["done_here"] + 1,
+                                 best=progress["best"])
     if told.user_attrs.get("stale"):  # failed as stale by another worker just before the tell
         raise optuna.exceptions.UpdateFinishedTrialError(f"trial {trial.number} was failed as stale")
     if not quiet:
-        log.info("  trial %d: %s", trial.number, text)
+        who = "" if mp.current_process().name == "MainProcess" else f"[{os.getpid()}] "
+        log.info("  %strial %d: %s", who, trial.number, text)
 
 
 def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodSpec, budget: int, study_seed: int,
@@ -119,7 +166,7 @@ def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodS
     rdb = uses_heartbeat(storage_url)
     me = worker_id()
     lock = ask_lock(storage_url, study_name, lock_path)
-    done, last_check = 0, -float("inf")
+    done, last_check, t_start = 0, -float("inf"), time.perf_counter()
     try:
         while True:
             trial = None
@@ -146,11 +193,13 @@ def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodS
                     if rdb:
                         storage.record_heartbeat(trial_id(trial))
                     claim(storage, trial_id(trial), me, seed)
+                    progress = {"n_done": n_done, "t0": t_start, "done_here": done,
+                                "best": best_feasible(problem, trials)}
             if trial is None:  # the rest of the budget is running elsewhere: wait for it (or for it to go stale)
                 time.sleep(min(1.0, heartbeat_s / 2))
                 continue
             with heartbeat(storage, trial_id(trial), heartbeat_s, rdb=rdb):
-                done += run_trial(study, problem, trial, quiet=quiet, budget=budget)
+                done += run_trial(study, problem, trial, quiet=quiet, budget=budget, progress=progress)
     finally:
         lock.close()
     return done
