@@ -57,6 +57,9 @@ def test_the_report_opens_with_a_violated_drift_corner(tmp_path, flipflow, monke
     report's first lines name that corner and the constraint."""
     assert flipflow("run", TWO, "--name", "w", "--n-trials", 4, "--out", tmp_path, "--quiet",
                     cwd=tmp_path).returncode == 0
+    report = (tmp_path / "w" / "report.md").read_text()  # the frequency sensitivity of the best design
+    assert "## Operating frequency" in report and "(+0.5) |" in report and "(-0.5) |" in report
+    assert "to the fixed frame's anti-resonance" in report
     svg = (tmp_path / "w" / "pareto_front.svg").read_text()  # review plots: text kept as text, units, limits
     assert "<text" in svg and "panel max stress [kPa]" in svg and "panel max acceleration [g]" in svg
     assert "upper limit 500 kPa" in svg and "panel_max_stress_pa" not in svg

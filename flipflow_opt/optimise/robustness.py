@@ -41,16 +41,23 @@ class Robustness:
         nominal value [-] (None: not constrained, only reported).
     max_stress_rise : float or None
         Largest allowed rise of ``panel_max_stress_pa`` over the drift box, as a fraction [-].
+    frequency_hz : float or None
+        Opt-in: the operating frequency ± this [Hz] joins the box (a frequency converter setting, motor
+        slip), so every damping corner is evaluated at both frequencies — twice the corner evaluations.
     """
 
     drift: float = 0.2
     max_acceleration_drop: float | None = None
     max_stress_rise: float | None = None
+    frequency_hz: float | None = None
 
     def __post_init__(self):
         check_positive("drift", self.drift)
         if self.drift >= 1.0:
             raise ParameterError("drift", self.drift, "a fraction < 1")
+        f = self.frequency_hz
+        if f is not None and not (isinstance(f, (int, float)) and not isinstance(f, bool) and 0.0 < f < 5.0):
+            raise ParameterError("frequency_hz", f, "None or a frequency offset in (0, 5) Hz")
         for name in ("max_acceleration_drop", "max_stress_rise"):
             v = getattr(self, name)
             if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and -1.0 < v < 10.0):
@@ -127,14 +134,20 @@ def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=
         return {"status": "failed: robustness needs a positive nominal acceleration and stress "
                           f"(got {a0:g} g, {s0:g} Pa)"}
     accs, stresses, corners = [], [], []
+    offsets = (0.0,) if spec.frequency_hz is None else (-spec.frequency_hz, spec.frequency_hz)
     for fx, fz in spec.factors:
-        rec = evaluate(drifted_design(design, fx, fz, follow))
-        if rec["status"] != "ok":
-            return {"status": f"failed: robustness corner xi x{fx:g}, z x{fz:g}: {rec['status']}"}
-        accs.append(float(rec["panel_max_acceleration_g"]))
-        stresses.append(float(rec["panel_max_stress_pa"]))
-        corners.append({"xi_factor": fx, "z_factor": fz, "panel_max_acceleration_g": accs[-1],
-                        "panel_max_stress_pa": stresses[-1]})
+        for df in offsets:
+            d = drifted_design(design, fx, fz, follow)
+            if df:
+                d = d.replace_path("operating_hz", design.operating_hz + df)
+            rec = evaluate(d)
+            where = f"xi x{fx:g}, z x{fz:g}" + (f", f {df:+g} Hz" if df else "")
+            if rec["status"] != "ok":
+                return {"status": f"failed: robustness corner {where}: {rec['status']}"}
+            accs.append(float(rec["panel_max_acceleration_g"]))
+            stresses.append(float(rec["panel_max_stress_pa"]))
+            corners.append({"xi_factor": fx, "z_factor": fz, "operating_hz": d.operating_hz,
+                            "panel_max_acceleration_g": accs[-1], "panel_max_stress_pa": stresses[-1]})
     return {
         "robust_acceleration_drop": (a0 - min(accs)) / a0,
         "robust_stress_rise": (max(stresses) - s0) / s0,

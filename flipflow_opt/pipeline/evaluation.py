@@ -12,6 +12,7 @@ import traceback
 
 import numpy as np
 
+from flipflow_opt.body.modes import undamped_modes_hz
 from flipflow_opt.body.profiles import LinearRamp
 from flipflow_opt.body.steady import G0, steady_response
 from flipflow_opt.body.sweep import simulate_sweep
@@ -28,7 +29,7 @@ BODY_METRICS = (
     "fixed_frame_acceleration_x_g", "floating_frame_acceleration_x_g", "fixed_frame_acceleration_y_g",
     "floating_frame_acceleration_y_g", "relative_displacement_x_m", "phase_difference_x_deg",
     "shear_spring_power_w", "isolation_spring_power_w", "r1x_n_s_m", "r2x_n_s_m", "shear_loss_factor_x",
-    "transmitted_force_n", "startup_max_displacement_m",
+    "transmitted_force_n", "startup_max_displacement_m", "resonance_margin_hz", "antiresonance_margin_hz",
 )
 METRICS = PANEL_METRICS + BODY_METRICS + ("status",)
 #: Numeric metrics (what constraints and calibration targets may name).
@@ -81,7 +82,22 @@ def body_metrics(design: Design, body, r) -> dict:
         "r2x_n_s_m": float(body.r2x),
         "shear_loss_factor_x": float(np.imag(k2x) / np.real(k2x)),
         "transmitted_force_n": _peak_magnitude(complex(k1x * x1), complex(k1y * y1)),
+        **frequency_margins(body, f),
     }
+
+
+def frequency_margins(body, f_hz: float) -> dict:
+    """Distances [Hz] of the operating frequency ``f_hz`` from the x direction's two natural frequencies
+    (``resonance_margin_hz``, to the nearer) and from the fixed frame's anti-resonance ``√(k2x/m2)/2π``
+    (``antiresonance_margin_hz``), with the springs' storage stiffnesses at ``f_hz`` (undamped modes of
+    eq 21, :func:`flipflow_opt.body.modes.undamped_modes_hz`). A frequency converter setting or motor slip
+    moves the operating point; these say how far it may move before the response changes character."""
+    k1 = float(np.real(body.isolation_spring("x").complex_stiffness(f_hz)))
+    k2 = float(np.real(body.shear_spring("x").complex_stiffness(f_hz)))
+    modes = undamped_modes_hz(body.m1, body.m2, k1, k2)
+    anti = math.sqrt(k2 / body.m2) / (2 * math.pi)
+    return {"resonance_margin_hz": float(min(abs(f_hz - fm) for fm in modes)),
+            "antiresonance_margin_hz": float(abs(f_hz - anti))}
 
 
 def startup_max_displacement(design: Design, body) -> float:

@@ -25,7 +25,7 @@ from flipflow_opt.optimise.samplers import sampler_settings
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.pipeline.version import MODEL_VERSION, stored_model_version
 from flipflow_opt.study import plots
-from flipflow_opt.study.drift_review import drift_points, drift_rows, violations
+from flipflow_opt.study.drift_review import drift_points, drift_rows, frequency_points, violations
 from flipflow_opt.study.output import write_json
 from flipflow_opt.study.plots import markdown_table
 from flipflow_opt.study.problem_hash import stored_hash_version
@@ -85,7 +85,7 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
         pareto = feas[nondominated_mask(a)].sort_values(xm)
     # the paper's design and the drift sensitivity of the best design
     extra = [problem.base]  # the paper's design (the machine's base) on the study's model settings
-    drift_labels, sweeps, n_sweep = [], {}, 0
+    drift_labels, freq_labels, sweeps, n_sweep = [], [], {}, 0
     drift = _drift(cfg)
     if best is not None:
         bd = problem.design({v.name: float(best[f"param_{v.name}"]) for v in problem.variables})
@@ -93,13 +93,18 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
         for label, d in drift_points(bd, drift, follow):
             extra.append(d)
             drift_labels.append(label)
+        for label, d in frequency_points(bd):
+            extra.append(d)
+            freq_labels.append(label)
         if bd.body.xi_x is not None:  # the paper's regressions through the best design (their validity domain)
             sweeps = regression_sweep_designs(bd, drift, follow=follow)
             for pts in sweeps.values():
                 extra += [d for _, d in pts]
                 n_sweep += len(pts)
     recs = evaluate_many(extra, processes=min(2, os.cpu_count() or 1), quiet=True)
-    paper_rec, drift_recs = recs[0], recs[1:len(recs) - n_sweep]
+    paper_rec = recs[0]
+    drift_recs = recs[1:1 + len(drift_labels)]
+    freq_recs = recs[1 + len(drift_labels):1 + len(drift_labels) + len(freq_labels)]
     regressions = None
     if sweeps:
         it = iter(recs[len(recs) - n_sweep:])
@@ -114,7 +119,8 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
         importance = _importances(df, cfg)
         _figures(stage, cfg, df, pareto, paper_rec, xm, ym, importance)
         _report(stage, cfg, study, df, best, pareto, paper_rec, list(zip(drift_labels, drift_recs)), storage_url,
-                importance, regressions, config_path=config_path, name=Path(out_dir).name)
+                importance, regressions, config_path=config_path, name=Path(out_dir).name,
+                frequency=list(zip(freq_labels, freq_recs)))
         seeds = {"study": cfg.study.seed,
                  "rule": "the process that joins the study k-th (k = 0, 1, ...) uses derived_seed(study, k); "
                          "k = 0 is the study seed itself",
@@ -252,7 +258,7 @@ def _fmt(v, digits=4):
 
 
 def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, importance, regressions=None, *,
-            config_path=None, name=None):
+            config_path=None, name=None, frequency=()):
     problem = cfg.build_problem()
     o0 = cfg.objectives[0]
     n_fail = int((df["state"] == "FAIL").sum()) if len(df) else 0
@@ -269,9 +275,13 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
              f"of which {n_stale} stale), problem hash `{str(study.user_attrs.get('problem_hash'))[:12]}`, "
              f"storage `{redact_url(storage_url)}`, model version {stored_model_version(study.user_attrs)}.", ""]
     bad = violations(problem, drift) if best is not None else []
+    bad_f = violations(problem, frequency) if best is not None else []
     if bad:
         lines[4:4] = ["**Warning: the best design violates a constraint under damping drift** (table "
                       "\"Best feasible design\" below):", "", *(f"- {v}" for v in bad), ""]
+    if bad_f:
+        lines[4:4] = ["**Warning: the best design violates a constraint within ±0.5 Hz of its operating "
+                      "frequency** (section \"Operating frequency\" below):", "", *(f"- {v}" for v in bad_f), ""]
     if stored_model_version(study.user_attrs) != MODEL_VERSION:
         lines += [f"**Model version:** the trials were evaluated by model version "
                   f"{stored_model_version(study.user_attrs)}; the installed model is version {MODEL_VERSION}, which "
@@ -309,6 +319,19 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
                   "violated):", "",
                   markdown_table(table), "", f"Pareto set: {len(pareto)} feasible non-dominated trials "
                   "(`pareto.csv`, figure `pareto_front`).", ""]
+    if best is not None and frequency:
+        ftable = drift_rows(problem, o0.metric, float(best[o0.metric]), frequency)
+        for row in ftable:
+            row["operating frequency"] = row.pop("drift")
+        lines += ["## Operating frequency", "",
+                  f"The best design at its operating frequency ± 0.5 Hz (a frequency converter setting or motor slip "
+                  f"moves it); distance to the nearest natural frequency of the x direction "
+                  f"{_fmt(best.get('resonance_margin_hz'))} Hz, to the fixed frame's anti-resonance "
+                  f"{_fmt(best.get('antiresonance_margin_hz'))} Hz (metrics `resonance_margin_hz`, "
+                  "`antiresonance_margin_hz`, usable in constraints). Every constraint with its margin (✗: "
+                  "violated):", "", markdown_table(ftable, ["operating frequency", *[k for k in ftable[0]
+                                                                                     if k != "operating frequency"]]),
+                  ""]
     lines += _robustness_section(cfg, study, best)
     lines += _regression_section(regressions, best)
     lines += _surrogate_section(cfg, study)
@@ -354,6 +377,7 @@ def _robustness_section(cfg, study, best) -> list[str]:
     trial = study.trials[int(best["trial"])]
     corners = trial.user_attrs.get("robust_corners") or []
     rows = [{"xi_x factor": c["xi_factor"], "z_x factor": c["z_factor"],
+             **({"operating_hz": _fmt(c["operating_hz"])} if r.frequency_hz is not None else {}),
              "panel_max_acceleration_g": _fmt(c["panel_max_acceleration_g"]),
              "change": f"{100 * (c['panel_max_acceleration_g'] / float(best['panel_max_acceleration_g']) - 1):+.1f} %",
              "panel_max_stress_pa": _fmt(c["panel_max_stress_pa"]),
@@ -364,7 +388,9 @@ def _robustness_section(cfg, study, best) -> list[str]:
                        if v is not None) or "reported only"
     return ["## Robustness to damping drift", "",
             f"Every trial was also evaluated with the full model at the four corners of `xi_x`, `z_x` × "
-            f"(1 ± {r.drift:g}) (the y values follow where tied); limits: {limits}. At the best design the "
+            f"(1 ± {r.drift:g}) (the y values follow where tied)"
+            + (f", each at the operating frequency ± {r.frequency_hz:g} Hz" if r.frequency_hz is not None else "")
+            + f"; limits: {limits}. At the best design the "
             f"acceleration falls by at most {100 * float(best['robust_acceleration_drop']):.1f} % and the stress "
             f"rises by at most {100 * float(best['robust_stress_rise']):.1f} %:", "",
             markdown_table(rows) if rows else "no corner data", ""]

@@ -126,6 +126,7 @@ class RobustnessSection(ConfigModel):
     drift: float = Field(default=0.2, gt=0.0, lt=1.0)
     max_acceleration_drop: float | None = Field(default=None, gt=-1.0, lt=10.0)
     max_stress_rise: float | None = Field(default=None, gt=-1.0, lt=10.0)
+    frequency_hz: float | None = Field(default=None, gt=0.0, lt=5.0)
 
 
 class StorageSection(ConfigModel):
@@ -201,7 +202,8 @@ class OptimiseStudyConfig(StudyConfig):
         r = self.robustness
         if r is None:
             return None
-        spec = with_key_prefix("robustness", lambda: Robustness(r.drift, r.max_acceleration_drop, r.max_stress_rise))
+        spec = with_key_prefix("robustness", lambda: Robustness(r.drift, r.max_acceleration_drop, r.max_stress_rise,
+                                                                  r.frequency_hz))
         if "xi_x" not in self.design.variables:
             with_key_prefix("robustness", lambda: drifted_design(base, 1.0, 1.0))
         return spec

@@ -32,14 +32,15 @@ PROBLEM_PARTS = ("machine", "design", "objectives", "constraints")
 AFTER_V1 = (("machine", "panel", "left_clamp"), ("machine", "panel", "right_clamp"),
             *(("machine", "solver", k) for k in ("max_period", "window_periods", "window_percentile",
                                                  "twin_periods", "twin_perturbation_m", "twin_growth",
-                                                 "formulation")))
+                                                 "formulation")),
+            ("robustness", "frequency_hz"))
 
 
 def _drop_unset(d: dict, paths) -> dict:
     for path in paths:
         node = d
         for key in path[:-1]:
-            node = node.get(key, {})
+            node = node.get(key) or {}
         if node.get(path[-1], 0) is None:
             del node[path[-1]]
     return d
