@@ -23,6 +23,7 @@ from flipflow_opt.optimise.robustness import (
 from flipflow_opt.optimise.runner import joins
 from flipflow_opt.optimise.samplers import sampler_settings
 from flipflow_opt.pipeline import evaluate_many
+from flipflow_opt.pipeline.inputs import input_provenance, model_confidence
 from flipflow_opt.pipeline.version import MODEL_VERSION, stored_model_version
 from flipflow_opt.study import plots
 from flipflow_opt.study.drift_review import drift_points, drift_rows, frequency_points, violations
@@ -150,6 +151,7 @@ def _best_json(problem, best) -> dict:
     metrics = {k: (None if (isinstance(best[k], float) and np.isnan(best[k])) else best[k])
                for k in best.index if not k.startswith(("param_", "constraint[")) and k not in ("state", "trial")}
     return {"trial": int(best["trial"]), "params": params,
+            "inputs": input_provenance(d, {v.path: v.name for v in problem.variables}, problem.active_ties()),
             "ties": {y: f"{f:g}·{x}" for y, (x, f) in problem.active_ties().items()},
             "body": {f: getattr(d.body, f)
                      for f in ("m1", "m2", "k1x", "k1y", "k2x", "k2y", "xi_x", "z_x", "xi_y", "z_y")},
@@ -332,6 +334,14 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
                   "violated):", "", markdown_table(ftable, ["operating frequency", *[k for k in ftable[0]
                                                                                      if k != "operating frequency"]]),
                   ""]
+    if best is not None:
+        bd = problem.design({v.name: float(best[f"param_{v.name}"]) for v in problem.variables})
+        prov = input_provenance(bd, {v.path: v.name for v in problem.variables}, problem.active_ties())
+        lines += ["## Inputs and model confidence", "",
+                  "Where every physical input of the best design comes from (also in `best.json`, `inputs`):", "",
+                  markdown_table([{"input": k, "value": _fmt(v["value"]) if isinstance(v["value"], float)
+                                   else v["value"], "source": v["source"]} for k, v in prov.items()]), "",
+                  *model_confidence(best.to_dict()), ""]
     lines += _robustness_section(cfg, study, best)
     lines += _regression_section(regressions, best)
     lines += _surrogate_section(cfg, study)

@@ -1,0 +1,40 @@
+"""Provenance of every input of a design (flipflow_opt/pipeline/inputs.py) and its place in the report."""
+
+import json
+from pathlib import Path
+
+from flipflow_opt.pipeline.design import Design
+from flipflow_opt.pipeline.inputs import input_provenance, model_confidence
+
+TWO = Path(__file__).resolve().parent / "data" / "two_variable.toml"
+
+
+def test_sources_of_the_paper_design_variables_ties_and_config_changes():
+    d = Design.from_paper().replace_path("panel.span_m", 0.35).replace_path("body.k2x", 55_000.0)
+    prov = input_provenance(d, {"body.k2x": "k2x"}, {"body.k2y": ("body.k2x", 2.0)})
+    assert prov["body.m1"]["source"] == "paper, Table 2"
+    assert prov["body.k2x"]["source"] == "design variable `k2x`"
+    assert prov["body.k2y"]["source"] == "tied: 2 × `body.k2x` (design variable `k2x`)"
+    assert prov["panel.span_m"] == {"value": 0.35, "source": "set in the study's config"}
+    for calibrated in ("panel.slack_m", "panel.thickness_m", "exciter.m0e"):
+        assert prov[calibrated]["source"].startswith("calibrated on the paper's steady-condition panel figures")
+    assert prov["operating_hz"]["source"].startswith("assumed")
+    assert "body.shear_x" not in prov  # an unset optional input is not listed
+    assert all(v["source"] for v in prov.values())
+
+
+def test_model_confidence_names_mesh_orbit_coupling_and_machine():
+    lines = model_confidence({"panel_n_elements": 60, "panel_orbit": "period-2"})
+    text = "\n".join(lines)
+    assert "60 elements" in text and "29 %" in text and "period-2" in text and "one-way" in text and "3.75" in text
+
+
+def test_report_and_best_json_carry_the_inputs(tmp_path, flipflow):
+    assert flipflow("run", TWO, "--name", "p", "--n-trials", 3, "--out", tmp_path, "--quiet",
+                    cwd=tmp_path).returncode == 0
+    best = json.loads((tmp_path / "p" / "best.json").read_text())
+    assert best["inputs"]["body.k2x"]["source"] == "design variable `k2x`"
+    assert best["inputs"]["panel.n_elements"] == {"value": 20, "source": "set in the study's config"}
+    report = (tmp_path / "p" / "report.md").read_text()
+    assert "## Inputs and model confidence" in report and "| operating_hz |" in report
+    assert "- Coupling: one-way" in report
