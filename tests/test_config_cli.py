@@ -119,7 +119,7 @@ def _run_study_in_fresh_process(results: Path):
 
 def test_body_study_end_to_end_and_reproducible(tmp_path):
     out = _run_study_in_fresh_process(tmp_path / "a")
-    for name in ("report.md", "provenance.json", "table3_resonances.csv", "table3_accelerations.csv",
+    for name in ("report.md", "report.html", "provenance.json", "table3_resonances.csv", "table3_accelerations.csv",
                  "phase_band.csv", "damping_families.csv", "startup_sweep.csv", "startup_spectrum.png",
                  "startup_spectrum.svg", "fig8_relative_displacement.png", "fig9_phase_difference.svg"):
         assert (out / name).is_file(), name

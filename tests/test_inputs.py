@@ -38,3 +38,18 @@ def test_report_and_best_json_carry_the_inputs(tmp_path, flipflow):
     report = (tmp_path / "p" / "report.md").read_text()
     assert "## Inputs and model confidence" in report and "| operating_hz |" in report
     assert "- Coupling: one-way" in report
+
+
+def test_report_html_is_self_contained_with_every_figure(tmp_path, flipflow):
+    import re
+
+    assert flipflow("run", TWO, "--name", "h", "--n-trials", 3, "--out", tmp_path, "--quiet",
+                    cwd=tmp_path).returncode == 0
+    out = tmp_path / "h"
+    page = (out / "report.html").read_text()
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert len(pngs) >= 3
+    assert sorted(re.findall(r"<figcaption>([^<]+)</figcaption>", page)) == pngs
+    assert page.count('src="data:image/png;base64,') == len(pngs)
+    assert not re.search(r'(src|href)="(?!data:|#)', page)  # nothing fetched from elsewhere
+    assert "<table>" in page and "Best feasible design" in page

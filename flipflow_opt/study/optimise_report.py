@@ -31,6 +31,7 @@ from flipflow_opt.study.output import write_json
 from flipflow_opt.study.plots import markdown_table
 from flipflow_opt.study.problem_hash import stored_hash_version
 from flipflow_opt.study.provenance import provenance
+from flipflow_opt.study.report_html import write_report_html
 
 
 def trials_table(cfg, study) -> pd.DataFrame:
@@ -122,6 +123,7 @@ def write_outputs(cfg, study, out_dir: Path, *, config_path, storage_url, quiet=
         _report(stage, cfg, study, df, best, pareto, paper_rec, list(zip(drift_labels, drift_recs)), storage_url,
                 importance, regressions, config_path=config_path, name=Path(out_dir).name,
                 frequency=list(zip(freq_labels, freq_recs)))
+        write_report_html(stage, Path(out_dir).name)
         seeds = {"study": cfg.study.seed,
                  "rule": "the process that joins the study k-th (k = 0, 1, ...) uses derived_seed(study, k); "
                          "k = 0 is the study seed itself",
@@ -356,7 +358,8 @@ def _report(stage, cfg, study, df, best, pareto, paper_rec, drift, storage_url, 
               f"flipflow run {config} --name {name}   # resumes to the budget",
               f"flipflow report {name}   # rebuilds these outputs from the storage", "```", "",
               "## Figures", "", "- `pareto_front.png` / `.svg`", "- `convergence.png` / `.svg`",
-              "- `importance.png` / `.svg`", ""]
+              "- `importance.png` / `.svg`", "", "`report.html` is this report as one self-contained page with the "
+              "figures embedded (for an e-mail attachment).", ""]
     (stage / "report.md").write_text("\n".join(lines), encoding="utf-8")
 
 

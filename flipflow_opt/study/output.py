@@ -53,14 +53,18 @@ def write_json(path: Path, data) -> None:
 
 @contextmanager
 def staged_output_dir(final: Path):
-    """Yield a fresh staging directory beside ``final``; on success it replaces ``final`` atomically
-    (the old results are removed only after the new ones are in place), on error it is deleted and
-    ``final`` is left untouched."""
+    """Yield a fresh staging directory beside ``final``; on success (after writing ``report.html`` from a
+    ``report.md`` there) it replaces ``final`` atomically (the old results are removed only after the new ones
+    are in place), on error it is deleted and ``final`` is left untouched."""
     final = Path(final)
     final.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{final.name}.tmp-", dir=final.parent))
     try:
         yield stage
+        if (stage / "report.md").is_file():  # every study's report also as one self-contained page
+            from flipflow_opt.study.report_html import write_report_html
+
+            write_report_html(stage, final.name)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
