@@ -98,6 +98,29 @@ def cmd_report(args) -> int:
     return EXIT_OK
 
 
+def cmd_dashboard(args) -> int:
+    """Serve a stored optimisation study with optuna-dashboard (an optional extra) until interrupted."""
+    from flipflow_opt.optimise.storage import open_storage, study_names
+    from flipflow_opt.study.optimise_study import default_storage
+
+    check_study_name(args.name, "NAME")
+    try:
+        from optuna_dashboard import run_server
+    except ImportError:
+        raise ConfigError("flipflow dashboard needs optuna-dashboard: pip install 'flipflow-opt[dashboard]'") from None
+    out_dir = Path(args.out) / args.name
+    url = args.storage or default_storage(out_dir)
+    if args.storage is None and not (out_dir / "study.journal").is_file():
+        raise ConfigError(f"no stored study {args.name!r} in {out_dir} (give --out or --storage)")
+    st = open_storage(url)
+    if args.name not in study_names(st):
+        raise ConfigError(f"storage {redact_url(url)} holds no study named {args.name!r}")
+    print(f"serving study {args.name!r} ({redact_url(url)}) at http://{args.host}:{args.port}/dashboard/ "
+          "— open it in a browser; Ctrl-C stops", file=sys.stderr, flush=True)
+    run_server(st, host=args.host, port=args.port)
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of ``flipflow``."""
     p = argparse.ArgumentParser(prog="flipflow", description="Flip-flow screen design studies (Tang 2020 models).")
@@ -138,11 +161,19 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--quiet", action="store_true", help="no progress output")
     rep.set_defaults(func=cmd_report)
 
+    dash = sub.add_parser("dashboard", help="serve a stored optimisation study in optuna-dashboard (live)")
+    dash.add_argument("name", help="study name")
+    dash.add_argument("--out", default="results", help="parent folder of the study's results (default: results)")
+    dash.add_argument("--storage", default=None, help="Optuna storage URL (default: the study's journal file)")
+    dash.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine)")
+    dash.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    dash.set_defaults(func=cmd_dashboard)
+
     val = sub.add_parser("validate", help="check a config file without running it")
     val.add_argument("config", help="study config file (TOML)")
     val.add_argument("--name", default=None, help=argparse.SUPPRESS)
     val.set_defaults(func=cmd_validate)
-    for sp in (run, wrk, rep, val):  # --debug after the subcommand too (flipflow run CONFIG --debug)
+    for sp in (run, wrk, rep, dash, val):  # --debug after the subcommand too (flipflow run CONFIG --debug)
         sp.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show tracebacks on errors")
     return p
 
