@@ -18,3 +18,28 @@ def test_progress_names_the_binding_constraint_count_eta_and_best():
     bad = progress_text(problem, [55.0], [0.1], n_done=1, budget=30, elapsed_s=5.0, done_here=1, best=None)
     assert "infeasible; binding panel_max_stress_pa <= 500000 margin -10.00 %" in bad
     assert bad.endswith("no feasible design yet")
+
+
+def test_terminal_handler_writes_lines_above_a_bar_of_the_trials():
+    import io
+    import logging
+
+    from flipflow_opt.study.cli import TqdmHandler, _CliFormatter
+
+    stream = io.StringIO()
+    h = TqdmHandler(stream)
+    h.setFormatter(_CliFormatter())
+    log = logging.getLogger("flipflow_opt.test_progress")
+    log.addHandler(h)
+    log.setLevel(logging.INFO)
+    try:
+        log.info("  trial 0: x", extra={"flipflow_progress": {"n": 1, "total": 4}})
+        log.info("  trial 1: y", extra={"flipflow_progress": {"n": 2, "total": 4}})
+        log.warning("careful")
+        assert h.bar is not None and h.bar.n == 2 and h.bar.total == 4
+    finally:
+        log.removeHandler(h)
+        h.close()
+    out = stream.getvalue()
+    assert "trial 0: x\n" in out and "trial 1: y\n" in out and "flipflow: warning: careful" in out
+    assert "2/4" in out  # the bar

@@ -144,7 +144,8 @@ def _tell(study, problem: Problem, trial, rec: dict, objs, cons, duration_s: flo
         raise optuna.exceptions.UpdateFinishedTrialError(f"trial {trial.number} was failed as stale")
     if not quiet:
         who = "" if mp.current_process().name == "MainProcess" else f"[{os.getpid()}] "
-        log.info("  %strial %d: %s", who, trial.number, text)
+        extra = {} if progress is None else {"flipflow_progress": {"n": progress["n_done"] + 1, "total": budget}}
+        log.info("  %strial %d: %s", who, trial.number, text, extra=extra)
 
 
 def _worker(storage_url: str, study_name: str, problem: Problem, method: MethodSpec, budget: int, study_seed: int,

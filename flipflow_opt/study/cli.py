@@ -205,6 +205,7 @@ def main(argv=None) -> int:
         return EXIT_FAILED
     finally:
         logging.getLogger("flipflow_opt").removeHandler(handler)
+        handler.close()
 
 
 class _CliFormatter(logging.Formatter):
@@ -215,10 +216,41 @@ class _CliFormatter(logging.Formatter):
         return text if record.levelno < logging.WARNING else f"flipflow: {record.levelname.lower()}: {text}"
 
 
+class TqdmHandler(logging.Handler):
+    """Log lines written above a tqdm progress bar of the trials (a terminal only): a record that carries
+    ``flipflow_progress = {"n", "total"}`` (the optimisation runner's per-trial line) moves the bar."""
+
+    def __init__(self, stream):
+        super().__init__()
+        self.stream, self.bar = stream, None
+
+    def emit(self, record: logging.LogRecord) -> None:
+        from tqdm import tqdm
+
+        try:
+            tqdm.write(self.format(record), file=self.stream)
+            prog = getattr(record, "flipflow_progress", None)
+            if prog is not None:
+                if self.bar is None or self.bar.total != prog["total"]:
+                    if self.bar is not None:
+                        self.bar.close()
+                    self.bar = tqdm(total=prog["total"], unit="trial", file=self.stream, leave=False)
+                self.bar.n = min(prog["n"], prog["total"])
+                self.bar.refresh()
+        except Exception:  # noqa: BLE001 - logging must never raise
+            self.handleError(record)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+        super().close()
+
+
 def _log_handler(quiet: bool) -> logging.Handler:
     """Show the library's log on stderr for this command: progress (INFO) unless ``--quiet``, warnings always
-    (a repaired journal, a dropped result, an ignored option)."""
-    handler = logging.StreamHandler(sys.stderr)
+    (a repaired journal, a dropped result, an ignored option). On a terminal the lines go above a tqdm bar of
+    the trials; otherwise (a log file, a pipe) they are plain lines."""
+    handler = TqdmHandler(sys.stderr) if sys.stderr.isatty() and not quiet else logging.StreamHandler(sys.stderr)
     handler.setLevel(logging.WARNING if quiet else logging.INFO)
     handler.setFormatter(_CliFormatter())
     lib = logging.getLogger("flipflow_opt")
