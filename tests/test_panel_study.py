@@ -83,6 +83,10 @@ def test_small_panel_study_runs(tmp_path):
                  "calibrated_nodes.csv", "calibrated_elements.csv", "distributions_xi.png", "sweep_z.svg",
                  "provenance.json"):
         assert (out / name).is_file(), name
+    svg = (out / "sweep_xi.svg").read_text()  # a review plot: axis with unit, the fixed parameter, paper values
+    assert "damping ratio ξx [-]" in svg and "z_x = " in svg and "fixed" in svg
+    assert "paper, mid-section (held out)" in svg and "max acceleration [g]" in svg
+    assert (out / "report.html").is_file()
     cal = pd.read_csv(out / "calibration.csv")
     assert set(cal["kind"]) == {"unknown", "fitted figure", "held out (prediction)"}
     sweep = pd.read_csv(out / "sweep_xi.csv")

@@ -230,24 +230,40 @@ def _figures(stage, point, dists, sweep_xi, sweep_z, freq) -> list[str]:
     ax.set_title("calibrated point: strip shapes over one steady cycle", fontsize=10)
     fig.tight_layout()
     save(fig, "calibrated_shapes")
-    # sweeps
+    # sweeps: the fixed parameters in the title, the paper's held-out figures, unsettled and chaotic points marked
+    fixed = {"sweep_xi": f"z_x = {sweep_xi['z_x'].iloc[0]:g} fixed" if len(sweep_xi) else "",
+             "sweep_z": f"xi_x = {sweep_z['xi_x'].iloc[0]:g} fixed" if len(sweep_z) else "",
+             "frequency_sensitivity": "xi_x, z_x of the calibrated point"}
     for df, col, name in ((sweep_xi, "xi_x", "sweep_xi"), (sweep_z, "z_x", "sweep_z"),
                           (freq, "operating_hz", "frequency_sensitivity")):
-        fig = Figure(figsize=(12, 3.4))
+        fig = Figure(figsize=(12, 3.6))
         axes = fig.subplots(1, 4)
         ok = df["status"] == "ok"
+        orbit = df["panel_orbit"].astype(str) if "panel_orbit" in df else pd.Series("", index=df.index)
         for ax, (m, scale, yl) in zip(axes, _HEADLINE):
-            ax.plot(df.loc[ok, col], df.loc[ok, m].astype(float) * scale, "o-")
-            unconv = ok & (df["panel_converged"] == False)  # noqa: E712
-            if unconv.any():
-                ax.plot(df.loc[unconv, col], df.loc[unconv, m].astype(float) * scale, "rx", label="not settled")
-                ax.legend(fontsize=7)
-            ax.set_xlabel(col)
+            ax.plot(df.loc[ok, col], df.loc[ok, m].astype(float) * scale, "o-", label="model (periodic)")
+            for kind, marker, colour in (("unsettled", "P", "tab:orange"), ("chaotic", "X", "tab:red")):
+                sel = ok & (orbit == kind)
+                if sel.any():
+                    ax.plot(df.loc[sel, col], df.loc[sel, m].astype(float) * scale, marker, c=colour, ms=8,
+                            label=f"{kind} (window percentile)")
+            if name == "sweep_xi" and m == "panel_max_acceleration_g":
+                ax.plot(list(PAPER_XI_ACCELERATION), list(PAPER_XI_ACCELERATION.values()), "s", c="k", mfc="none",
+                        ms=8, label="paper, mid-section (held out)")
+            ax.set_xlabel(_SWEEP_AXIS[col])
             ax.set_ylabel(yl)
             ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7)
+        fig.suptitle(f"{name.replace('_', ' ')}: {fixed[name]}", fontsize=10)
         fig.tight_layout()
         save(fig, name)
     return names
+
+
+#: the paper's panel acceleration at the ends of its ξ sweep (sect. IV.D: 39 g at ξ = 0.03, 32 g at 0.2) [g]
+PAPER_XI_ACCELERATION = {0.03: 39.0, 0.2: 32.0}
+_SWEEP_AXIS = {"xi_x": "damping ratio ξx [-]", "z_x": "relative damping zx [-]",
+               "operating_hz": "operating frequency [Hz]"}
 
 
 register_study_kind("panel", PanelStudyConfig, run_panel_study)
