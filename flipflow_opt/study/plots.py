@@ -52,9 +52,9 @@ def curve_family(freq_hz, families: list[tuple[str, dict]], ylabel: str, marks: 
     for ax, (title, curves) in zip(axes, families):
         for label, y in curves.items():
             ax.plot(freq_hz, y, label=label, lw=1.2)
-        for label, value in (marks or {}).items():
-            ax.axhline(value, ls="--", lw=0.8, color="k", alpha=0.6)
-            ax.annotate(label, (freq_hz[0], value), fontsize=7, va="bottom")
+        styles = ("--", ":", "-.", (0, (5, 1)))
+        for k, (label, value) in enumerate((marks or {}).items()):  # in the legend: close values never overlap
+            ax.axhline(value, ls=styles[k % len(styles)], lw=1.0, color="k", alpha=0.7, label=f"{label} ({value:g})")
         if logy:
             ax.set_yscale("log")
         ax.set_title(title, fontsize=10)
