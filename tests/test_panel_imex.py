@@ -267,3 +267,22 @@ def test_formulations_agree_on_a_forced_run():
     for name in ("max_acceleration_g", "max_velocity_m_s", "max_displacement_m", "mid_stress_pa",
                  "edge_stress_pa"):
         assert i.summary[name] == pytest.approx(e.summary[name], rel=0.02), name
+
+
+def test_observed_order_of_mesh_convergence_is_about_two():
+    """The paper design with a 10 mm panel (periodic on every mesh), IMEX at 60/120/240 elements: successive
+    changes of the filtered peak acceleration and of the maximum displacement shrink by about 2² per halving of
+    h (benchmarks/mesh_convergence.py measured 2.2 for the acceleration; ~1.9–2.0 at the other periodic points
+    of the quickstart box and the calibrated point). The edge stress of this thick panel is converged to 0.1 %
+    at 60 elements, below where its changes follow an order."""
+    import flipflow_opt as ff
+
+    d0 = ff.Design.from_paper()
+    designs = [dataclasses.replace(d0, panel=dataclasses.replace(d0.panel, thickness_m=0.010, n_elements=n),
+                                   solver=dataclasses.replace(d0.solver, formulation="imex")) for n in (60, 120, 240)]
+    recs = ff.evaluate_many(designs, processes=2, cache=None)
+    assert all(r["status"] == "ok" and r["panel_converged"] for r in recs)
+    for key in ("panel_max_acceleration_g", "panel_max_displacement_m"):
+        a, b, c = (r[key] for r in recs)
+        order = math.log2(abs(a - b) / abs(b - c))
+        assert 1.5 < order < 3.0, (key, order)
