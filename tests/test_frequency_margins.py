@@ -1,5 +1,5 @@
 """Operating-frequency robustness: the resonance and anti-resonance margins against the steady response they
-describe, and ``Robustness.frequency_hz`` doubling the drift corners with the operating frequency ± Δ."""
+describe, and ``Robustness.frequency_hz`` evaluating every drift corner at the operating frequency ± Δ as well."""
 
 import numpy as np
 import pytest
@@ -30,7 +30,7 @@ def test_the_paper_design_sits_between_its_anti_resonance_and_second_mode():
     assert 0.3 < rec_f["antiresonance_margin_hz"] < 0.7 and 0.4 < rec_f["resonance_margin_hz"] < 1.0
 
 
-def test_frequency_offset_doubles_the_corners():
+def test_frequency_offset_adds_both_offsets_to_every_corner():
     d = Design.from_paper()
     seen = []
 
@@ -41,8 +41,8 @@ def test_frequency_offset_doubles_the_corners():
 
     nominal = {"panel_max_acceleration_g": 40.0, "panel_max_stress_pa": 7e5}
     out = robustness_metrics(d, nominal, Robustness(frequency_hz=0.5), fake)
-    assert len(seen) == 8 and sorted({f for _, _, f in seen}) == [12.5, 13.5]
-    assert out["robust_min_acceleration_g"] == pytest.approx(39.5) and len(out["robust_corners"]) == 8
+    assert len(seen) == 12 and sorted({f for _, _, f in seen}) == [12.5, 13.0, 13.5]  # f itself kept
+    assert out["robust_min_acceleration_g"] == pytest.approx(39.5) and len(out["robust_corners"]) == 12
     seen.clear()
     robustness_metrics(d, nominal, Robustness(), fake)
     assert len(seen) == 4 and {f for _, _, f in seen} == {13.0}

@@ -42,8 +42,8 @@ class Robustness:
     max_stress_rise : float or None
         Largest allowed rise of ``panel_max_stress_pa`` over the drift box, as a fraction [-].
     frequency_hz : float or None
-        Opt-in: the operating frequency ± this [Hz] joins the box (a frequency converter setting, motor
-        slip), so every damping corner is evaluated at both frequencies — twice the corner evaluations.
+        Opt-in: every damping corner is also evaluated at the operating frequency ± this [Hz] (a frequency
+        converter setting, motor slip) — three times the corner evaluations (12 a trial).
     """
 
     drift: float = 0.2
@@ -134,7 +134,10 @@ def robustness_metrics(design: Design, record: dict, spec: Robustness, evaluate=
         return {"status": "failed: robustness needs a positive nominal acceleration and stress "
                           f"(got {a0:g} g, {s0:g} Pa)"}
     accs, stresses, corners = [], [], []
-    offsets = (0.0,) if spec.frequency_hz is None else (-spec.frequency_hz, spec.frequency_hz)
+    # with a frequency offset every corner is also evaluated at f ± Δ, beside f itself: the response is not
+    # monotonic in f (a resonance and an anti-resonance are near), so the box's f-corners alone can miss the
+    # worst case at the nominal frequency
+    offsets = (0.0,) if spec.frequency_hz is None else (-spec.frequency_hz, 0.0, spec.frequency_hz)
     for fx, fz in spec.factors:
         for df in offsets:
             d = drifted_design(design, fx, fz, follow)

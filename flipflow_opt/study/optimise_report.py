@@ -402,7 +402,7 @@ def _robustness_section(cfg, study, best) -> list[str]:
     return ["## Robustness to damping drift", "",
             f"Every trial was also evaluated with the full model at the four corners of `xi_x`, `z_x` × "
             f"(1 ± {r.drift:g}) (the y values follow where tied)"
-            + (f", each at the operating frequency ± {r.frequency_hz:g} Hz" if r.frequency_hz is not None else "")
+            + (f", each also at the operating frequency ± {r.frequency_hz:g} Hz" if r.frequency_hz is not None else "")
             + f"; limits: {limits}. At the best design the "
             f"acceleration falls by at most {100 * float(best['robust_acceleration_drop']):.1f} % and the stress "
             f"rises by at most {100 * float(best['robust_stress_rise']):.1f} %:", "",
