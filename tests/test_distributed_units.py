@@ -152,7 +152,12 @@ def test_every_config_key_added_after_hash_version_1_is_listed_for_it():
                     "incline_deg", "loss_factor", "carrier_damping_ratio", "damping_ref_hz", "bending"},
           "solver": {"safety", "ramp_cycles", "min_cycles", "max_cycles", "steady_tol", "confirm", "filter_hz",
                      "filter_order", "record_hz", "n_cycles"}}
-    later = {(t, k) for _, t, k in AFTER_V1}
+    later = {p[1:] for p in AFTER_V1 if p[0] == "machine"}
     for table, model in (("panel", PanelConfig), ("solver", SolverConfig)):
         for key in model.model_fields:
             assert key in v1[table] or (table, key) in later, f"machine.{table}.{key} is missing from AFTER_V1"
+    from flipflow_opt.study.optimise_study import RobustnessSection
+
+    v1_robustness = {"drift", "max_acceleration_drop", "max_stress_rise"}
+    for key in RobustnessSection.model_fields:
+        assert key in v1_robustness or ("robustness", key) in AFTER_V1, f"robustness.{key} is missing from AFTER_V1"
