@@ -34,6 +34,13 @@ from flipflow_opt.panel.static import newton_static
 FORMULATIONS = {"explicit": kernel.EXPLICIT, "imex": kernel.IMEX}
 
 
+def formulation_code(name: str) -> int:
+    """The kernel's code of a formulation name; a ParameterError naming ``formulation`` otherwise."""
+    if name not in FORMULATIONS:
+        raise ParameterError("formulation", name, f"one of {sorted(FORMULATIONS)}")
+    return FORMULATIONS[name]
+
+
 @dataclass(frozen=True)
 class SolverSettings:
     """Settings of :func:`simulate_panel`.
@@ -111,8 +118,7 @@ class SolverSettings:
     divergence_span_factor: float = 5.0
 
     def __post_init__(self):
-        if self.formulation not in FORMULATIONS:
-            raise ParameterError("formulation", self.formulation, f"one of {sorted(FORMULATIONS)}")
+        formulation_code(self.formulation)
         if self.dt_s is not None:
             check_positive("dt_s", self.dt_s)
         check_range("safety", self.safety, 0.0, 1.0, low_open=True)
@@ -161,7 +167,7 @@ def kernel_parameters(spec: PanelSpec, formulation: str = "explicit") -> np.ndar
         l0, spec.mass_per_area * l0, spec.bending_stiffness, spec.loss_factor / w_ref,
         2.0 * spec.carrier_damping_ratio * w_ref, m.C10, m.C01, m.state_code, spec.thickness_m,
         m.initial_modulus, spec.pressure_pa, -g * math.sin(inc), -g * math.cos(inc), phi_l, phi_r, k_l, k_r,
-        FORMULATIONS[formulation],
+        formulation_code(formulation),
     ])
 
 
@@ -258,8 +264,6 @@ def static_equilibrium(spec: PanelSpec, settings: SolverSettings = SolverSetting
 def stable_step(spec: PanelSpec, x, y, vx=None, vy=None, formulation: str = "explicit") -> float:
     """Stable step [s] of a state (Gershgorin bound, see :mod:`kernel`): the central difference's, or the
     membrane's alone for ``formulation = "imex"`` (:mod:`flipflow_opt.panel.implicit`)."""
-    if formulation not in FORMULATIONS:
-        raise ParameterError("formulation", formulation, f"one of {sorted(FORMULATIONS)}")
     prm = kernel_parameters(spec, formulation)
     n = x.size
     z = np.zeros(n)
