@@ -1,6 +1,7 @@
 """Dynamics of the panel strip against independent references: string and clamped-beam natural
 frequencies, energy conservation of the undamped strip, the stable step against the true stability limit
-found by bisection, rigid translation, and the forced-step contract."""
+found by bisection, rigid translation, and the forced-step contract. The string modes, the energy and the
+rigid translation are checked for both formulations (``SolverSettings.formulation``)."""
 
 import math
 
@@ -43,8 +44,9 @@ def _straight(spec):
 # natural frequencies
 
 
+@pytest.mark.parametrize("formulation", ["explicit", "imex"])
 @pytest.mark.parametrize("mode", [1, 2, 3])
-def test_pretensioned_string_frequencies(mode):
+def test_pretensioned_string_frequencies(mode, formulation):
     spec = PanelSpec(span_m=SPAN, slack_m=-0.01, bending=False, **FREE, **UNDAMPED)
     lam = SPAN / spec.reference_length_m
     T = float(spec.material.nominal_stress(lam)) * spec.thickness_m  # [N/m]
@@ -53,7 +55,7 @@ def test_pretensioned_string_frequencies(mode):
     x, _ = _straight(spec)
     y = 1e-4 * np.sin(mode * math.pi * x / SPAN)
     z = np.zeros_like(x)
-    status, h = integrate_from_state(spec, x, y, z, z, 12.0 / f_ref)
+    status, h = integrate_from_state(spec, x, y, z, z, 12.0 / f_ref, formulation=formulation)
     assert status == "ok"
     node = spec.n_elements // (2 * mode)  # an antinode
     period, n_cross = _zero_crossing_period(h["t_s"], h["y_m"][:, node])
@@ -66,7 +68,7 @@ def _clamped_beam_f1(spec):
     return bl**2 / (2 * math.pi * spec.span_m**2) * math.sqrt(spec.bending_stiffness / spec.mass_per_area)
 
 
-def _beam_frequency_error(n_elements, periods):
+def _beam_frequency_error(n_elements, periods, formulation="explicit"):
     spec = PanelSpec(span_m=SPAN, slack_m=0.0, n_elements=n_elements, bending=True, **FREE, **UNDAMPED)
     f_ref = _clamped_beam_f1(spec)
     # first clamped–clamped Euler–Bernoulli mode shape as the initial deflection
@@ -77,7 +79,7 @@ def _beam_frequency_error(n_elements, periods):
     phi = np.cosh(b * x) - np.cos(b * x) - sig * (np.sinh(b * x) - np.sin(b * x))
     y = 1e-5 * phi / np.max(np.abs(phi))
     z = np.zeros_like(x)
-    status, h = integrate_from_state(spec, x, y, z, z, periods / f_ref, record_hz=5000.0)
+    status, h = integrate_from_state(spec, x, y, z, z, periods / f_ref, record_hz=5000.0, formulation=formulation)
     assert status == "ok"
     period, _ = _zero_crossing_period(h["t_s"], h["y_m"][:, n_elements // 2])
     return 1.0 / period / f_ref - 1
@@ -93,13 +95,21 @@ def test_clamped_beam_first_frequency():
     assert abs(err120) < abs(err60) < abs(err30), (err30, err60, err120)
 
 
+def test_clamped_beam_first_frequency_imex():
+    """Bending is implicit in IMEX (average acceleration): its period elongation at the membrane's step is
+    small."""
+    err60 = _beam_frequency_error(60, 10.5, "imex")
+    assert abs(err60) < 0.02, err60
+
+
 # --------------------------------------------------------------------------------------------------
 # energy
 
 
+@pytest.mark.parametrize("formulation", ["explicit", "imex"])
 @pytest.mark.parametrize("bending", [False, True])
 @pytest.mark.parametrize("gravity", [0.0, 9.80665])
-def test_undamped_free_vibration_conserves_energy(bending, gravity):
+def test_undamped_free_vibration_conserves_energy(bending, gravity, formulation):
     """Pre-tensioned strip released from a 5 mm deflection A·sin²(πx/L) (zero slope at the clamps), no
     pressure, no damping: the total of strip_energy stays within 0.5 % over 100 periods — measured here
     against the vibration energy E(0) − E_static, which is stricter than against the total."""
@@ -120,7 +130,7 @@ def test_undamped_free_vibration_conserves_energy(bending, gravity):
     # 100 periods in 10 pieces (an undamped leapfrog restarts exactly from synchronised velocities)
     totals, crossings, t_run = [], 0, 0.0
     for _ in range(10):
-        status, h = integrate_from_state(spec, x, y, vx, vy, 10.0 / f1, record_hz=2000.0)
+        status, h = integrate_from_state(spec, x, y, vx, vy, 10.0 / f1, record_hz=2000.0, formulation=formulation)
         assert status == "ok"
         totals.append(strip_energy(spec, h["x_m"], h["y_m"], h["vx_m_s"], h["vy_m_s"])["total"])
         s = h["y_m"][:, spec.n_elements // 2] - ys[spec.n_elements // 2]
@@ -259,8 +269,9 @@ def test_membrane_static_relaxation_converges_quickly():
 # rigid translation
 
 
+@pytest.mark.parametrize("formulation", ["explicit", "imex"])
 @pytest.mark.parametrize("bending", [True, False])
-def test_uniform_translation_is_stress_free(bending):
+def test_uniform_translation_is_stress_free(bending, formulation):
     spec = PanelSpec(span_m=SPAN, slack_m=0.0, bending=bending, **FREE)  # default damping on
     V = (0.7, -0.4)  # [m/s]
     duration = 0.05
@@ -268,7 +279,7 @@ def test_uniform_translation_is_stress_free(bending):
     motion = SampledEndMotion(ts, V[0] * ts, V[1] * ts, V[0] * ts, V[1] * ts)  # non-periodic, linear
     x, y = _straight(spec)
     status, h = integrate_from_state(spec, x, y, np.full_like(x, V[0]), np.full_like(x, V[1]), duration,
-                                     end_motion=motion)
+                                     end_motion=motion, formulation=formulation)
     assert status == "ok"
     assert h["t_s"][-1] > 0.9 * duration
     vm, s1 = surface_stresses(spec, h["x_m"], h["y_m"])

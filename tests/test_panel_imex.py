@@ -1,8 +1,8 @@
 """The IMEX formulation of the panel strip (``SolverSettings.formulation = "imex"``): its matrix against
 finite-difference Jacobians of the kernel's forces, its stable step against h (old formulation: the h²
-collapse it replaces), and the dynamic references of the explicit formulation ported to it: taut-string
-modes, the clamped beam's first frequency, energy over 100 undamped periods, rigid translation, and
-agreement with the explicit formulation on a forced run."""
+collapse it replaces), agreement with the explicit formulation on a forced run, and the observed order of
+mesh convergence. The dynamic references (taut-string modes, the clamped beam's first frequency, energy over
+100 undamped periods, rigid translation) run for both formulations in tests/test_panel_dynamics.py."""
 
 import dataclasses
 import math
@@ -14,21 +14,16 @@ from flipflow_opt._validation import ParameterError
 from flipflow_opt.panel import (
     HarmonicEndMotion,
     PanelSpec,
-    SampledEndMotion,
     SolverSettings,
     implicit,
-    integrate_from_state,
     kernel,
     simulate_panel,
     stable_step,
     static_equilibrium,
-    strip_energy,
 )
-from flipflow_opt.panel.result import surface_stresses
 from flipflow_opt.panel.solver import kernel_parameters
 
 SPAN = 0.30
-UNDAMPED = dict(loss_factor=0.0, carrier_damping_ratio=0.0)
 FREE = dict(pressure_pa=0.0, gravity_m_s2=0.0)
 
 
@@ -156,100 +151,6 @@ def test_bad_formulation_names_the_field():
     x, y = np.linspace(0, SPAN, 11), np.zeros(11)
     with pytest.raises(ParameterError, match="formulation"):
         stable_step(spec, x, y, formulation="newmark")
-
-
-# --------------------------------------------------------------------------------------------------
-# the explicit formulation's dynamic references, ported
-
-
-def _zero_crossing_period(t, s):
-    i = np.flatnonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0)
-    tc = t[i] - s[i] * (t[i + 1] - t[i]) / (s[i + 1] - s[i])
-    assert tc.size >= 3
-    return 2.0 * (tc[-1] - tc[0]) / (tc.size - 1), tc.size
-
-
-@pytest.mark.parametrize("mode", [1, 2, 3])
-def test_pretensioned_string_frequencies(mode):
-    spec = PanelSpec(span_m=SPAN, slack_m=-0.01, bending=False, **FREE, **UNDAMPED)
-    lam = SPAN / spec.reference_length_m
-    T = float(spec.material.nominal_stress(lam)) * spec.thickness_m
-    m = spec.mass_per_area / lam
-    f_ref = mode / (2 * SPAN) * math.sqrt(T / m)
-    x = np.linspace(0.0, SPAN, spec.n_elements + 1)
-    y = 1e-4 * np.sin(mode * math.pi * x / SPAN)
-    z = np.zeros_like(x)
-    status, h = integrate_from_state(spec, x, y, z, z, 12.0 / f_ref, formulation="imex")
-    assert status == "ok"
-    period, n_cross = _zero_crossing_period(h["t_s"], h["y_m"][:, spec.n_elements // (2 * mode)])
-    assert n_cross >= 20
-    assert abs(1.0 / period / f_ref - 1) < 0.01
-
-
-def test_clamped_beam_first_frequency():
-    """Bending is implicit (average acceleration): its period elongation at the membrane's step is small."""
-    spec = PanelSpec(span_m=SPAN, slack_m=0.0, n_elements=60, bending=True, **FREE, **UNDAMPED)
-    bl = 4.730040744862704
-    f_ref = bl**2 / (2 * math.pi * SPAN**2) * math.sqrt(spec.bending_stiffness / spec.mass_per_area)
-    b = bl / SPAN
-    sig = (math.cosh(bl) - math.cos(bl)) / (math.sinh(bl) - math.sin(bl))
-    x = np.linspace(0.0, SPAN, 61)
-    phi = np.cosh(b * x) - np.cos(b * x) - sig * (np.sinh(b * x) - np.sin(b * x))
-    z = np.zeros_like(x)
-    status, h = integrate_from_state(spec, x, 1e-5 * phi / np.max(np.abs(phi)), z, z, 10.5 / f_ref,
-                                     record_hz=5000.0, formulation="imex")
-    assert status == "ok"
-    period, _ = _zero_crossing_period(h["t_s"], h["y_m"][:, 30])
-    assert abs(1.0 / period / f_ref - 1) < 0.02
-
-
-@pytest.mark.parametrize("bending", [False, True])
-def test_undamped_free_vibration_conserves_energy(bending):
-    """As the explicit formulation's test: 5 mm release of a pre-tensioned strip, 100 periods, the total of
-    strip_energy within 0.5 % of the vibration energy."""
-    spec = PanelSpec(span_m=SPAN, slack_m=-0.01, pressure_pa=0.0, gravity_m_s2=0.0, bending=bending, **UNDAMPED)
-    lam = SPAN / spec.reference_length_m
-    f1 = 1 / (2 * SPAN) * math.sqrt(float(spec.material.nominal_stress(lam)) * spec.thickness_m
-                                    / (spec.mass_per_area / lam))
-    xs, ys, _, _ = static_equilibrium(spec)
-    z = np.zeros_like(xs)
-    e_static = float(strip_energy(spec, xs, ys, z, z)["total"])
-    x = np.linspace(0.0, SPAN, spec.n_elements + 1)
-    y = 5e-3 * np.sin(math.pi * x / SPAN) ** 2
-    vx, vy = z.copy(), z.copy()
-    e0 = float(strip_energy(spec, x, y, vx, vy)["total"])
-    e_vib = e0 - e_static
-    totals, crossings = [], 0
-    for _ in range(10):
-        status, h = integrate_from_state(spec, x, y, vx, vy, 10.0 / f1, record_hz=2000.0, formulation="imex")
-        assert status == "ok"
-        totals.append(strip_energy(spec, h["x_m"], h["y_m"], h["vx_m_s"], h["vy_m_s"])["total"])
-        s = h["y_m"][:, spec.n_elements // 2] - ys[spec.n_elements // 2]
-        crossings += np.count_nonzero(np.sign(s[:-1]) * np.sign(s[1:]) < 0)
-        x, y, vx, vy = h["x_m"][-1], h["y_m"][-1], h["vx_m_s"][-1], h["vy_m_s"][-1]
-    assert crossings >= 190
-    drift = np.max(np.abs(np.concatenate(totals) - e0))
-    assert drift < 0.005 * e_vib, drift / e_vib
-
-
-@pytest.mark.parametrize("bending", [True, False])
-def test_uniform_translation_is_stress_free(bending):
-    spec = PanelSpec(span_m=SPAN, slack_m=0.0, bending=bending, **FREE)  # default damping on
-    V = (0.7, -0.4)
-    duration = 0.05
-    ts = np.linspace(0.0, 2 * duration, 9)
-    motion = SampledEndMotion(ts, V[0] * ts, V[1] * ts, V[0] * ts, V[1] * ts)
-    x = np.linspace(0.0, SPAN, spec.n_elements + 1)
-    y = np.zeros_like(x)
-    status, h = integrate_from_state(spec, x, y, np.full_like(x, V[0]), np.full_like(x, V[1]), duration,
-                                     end_motion=motion, formulation="imex")
-    assert status == "ok"
-    vm, s1 = surface_stresses(spec, h["x_m"], h["y_m"])
-    e0 = spec.material.initial_modulus
-    assert np.max(np.abs(vm)) < 1e-9 * e0 and np.max(np.abs(s1)) < 1e-9 * e0
-    t = h["t_s"][:, None]
-    assert np.max(np.abs(h["x_m"] - (x + V[0] * t))) < 1e-12
-    assert np.max(np.abs(h["vy_m_s"][:, 1:-1] - V[1])) < 1e-9
 
 
 def test_formulations_agree_on_a_forced_run():
