@@ -8,6 +8,10 @@ acceleration, maximum displacement, maximum velocity, mid-span and edge stress a
 their figures and left out of the verdict. Wall time per evaluation is printed (two processes).
 
     python benchmarks/mesh_convergence.py [--elements 60 120 240 480] [--formulation imex] [--processes 2]
+                                          [--exclude NAME ...]
+
+``--exclude`` leaves out the points whose name contains any of the given strings (e.g. the two chaotic or
+unsettled corners, whose 96-period windows dominate the cost on fine meshes).
 """
 
 from __future__ import annotations
@@ -43,9 +47,10 @@ def main():
     ap.add_argument("--elements", type=int, nargs="+", default=[60, 120, 240, 480])
     ap.add_argument("--formulation", default="imex")
     ap.add_argument("--processes", type=int, default=2)
+    ap.add_argument("--exclude", nargs="*", default=[])
     args = ap.parse_args()
     print(machine_info())
-    pts = list(points())
+    pts = [(name, d) for name, d in points() if not any(x in name for x in args.exclude)]
     designs = [dataclasses.replace(d, panel=dataclasses.replace(d.panel, n_elements=n),
                                    solver=dataclasses.replace(d.solver, formulation=args.formulation))
                for _, d in pts for n in args.elements]

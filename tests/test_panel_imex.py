@@ -187,3 +187,147 @@ def test_observed_order_of_mesh_convergence_is_about_two():
         a, b, c = (r[key] for r in recs)
         order = math.log2(abs(a - b) / abs(b - c))
         assert 1.5 < order < 3.0, (key, order)
+
+
+@pytest.mark.parametrize("clamp", [None, "soft"])
+def test_fused_imex_forces_equal_the_reference_forces(clamp):
+    """``kernel.imex_forces`` (one pass, turning angles from cross and dot products) against
+    ``kernel.forces`` on a strongly curved, moving strip with clamps at an angle, a finite clamp stiffness and
+    turning angles beyond the series range of ``_turn``; and its step equals the IMEX stable step."""
+    from flipflow_opt.panel import Clamp
+
+    kw = {} if clamp is None else dict(left_clamp=Clamp(angle_deg=20.0, rotational_stiffness=0.5),
+                                       right_clamp=Clamp(angle_deg=-35.0))
+    spec = PanelSpec(n_elements=24, **kw)
+    n1 = spec.n_elements + 1
+    s = np.linspace(0.0, 1.0, n1)
+    x = SPAN * s + 0.01 * np.sin(3 * np.pi * s)
+    y = -0.05 * np.sin(np.pi * s) + 0.02 * np.sin(7 * np.pi * s)
+    rng = np.random.default_rng(5)
+    vx, vy = rng.normal(0, 0.5, (2, n1))
+    prm = kernel_parameters(spec, "imex")
+    ref_f = np.empty((2, n1))
+    kernel.forces(x, y, vx, vy, ref_f[0], ref_f[1], prm, True, kernel.work_buffers(n1))
+    got = np.empty((2, n1))
+    geo = np.zeros((kernel.GEO_ROWS, n1))
+    dt, lmin = kernel.imex_forces(x, y, vx, vy, got[0], got[1], prm, geo)
+    turns = np.abs(np.diff(np.unwrap(np.arctan2(np.diff(y), np.diff(x)))))
+    assert turns.max() > 0.4  # some turning angles take math.atan2's branch
+    assert np.max(np.abs(got - ref_f)) < 1e-12 * np.max(np.abs(ref_f))
+    assert dt == pytest.approx(stable_step(spec, x, y, vx, vy, formulation="imex"), rel=1e-12)
+    assert lmin == pytest.approx(np.min(np.hypot(np.diff(x), np.diff(y))), rel=1e-14)
+    assert np.allclose(geo[2, :-1], np.hypot(np.diff(x), np.diff(y)), rtol=1e-14)
+
+
+def test_turn_is_atan2_around_the_circle():
+    th = np.concatenate([np.linspace(-np.pi, np.pi, 4001), np.linspace(-0.45, 0.45, 4001)])
+    got = np.array([kernel._turn(math.sin(t), math.cos(t)) for t in th])
+    assert np.max(np.abs(got - np.arctan2(np.sin(th), np.cos(th)))) < 4e-16
+
+
+def _lag_case(n=30):
+    spec = PanelSpec(n_elements=n)
+    x, y, _, _ = static_equilibrium(spec)
+    n1 = x.size
+    prm = kernel_parameters(spec, "imex")
+    rng = np.random.default_rng(2)
+    fx, fy = rng.normal(size=(2, n1))
+    geo = np.zeros((kernel.GEO_ROWS, n1))
+    kernel.imex_forces(x, y, np.zeros(n1), np.zeros(n1), np.empty(n1), np.empty(n1), prm, geo)
+    bufs = dict(blk=np.zeros((n1, implicit.NBLK)), qx=np.zeros(n1 - 1), qy=np.zeros(n1 - 1),
+                ref=np.zeros((4, n1 - 1)), endc=np.zeros(implicit.NEND))
+    return spec, x, y, prm, fx, fy, geo, bufs
+
+
+def _lagged(x, y, fx, fy, prm, dt, geo, b, tol):
+    dvx, dvy = np.zeros(x.size), np.zeros(x.size)
+    ok = implicit.lagged_velocity_change(x, y, fx, fy, prm, dt, np.array([1e-3, -2e-3]), np.array([5e-4, 3e-4]),
+                                         b["blk"], b["qx"], b["qy"], dvx, dvy, geo, b["ref"], b["endc"], tol)
+    assert ok
+    return np.concatenate([dvx, dvy])
+
+
+def _exact(x, y, fx, fy, prm, dt, inflate=1.0):
+    """The dense solve of the (optionally inflated) matrix, as test_solve_matches_a_dense_solve."""
+    n = x.size
+    blk = np.zeros((n, implicit.NBLK))
+    implicit.assemble(x, y, prm, dt, blk, np.zeros(n - 1), np.zeros(n - 1), inflate)
+    a = implicit.dense_matrix(blk)
+    dve_x, dve_y = np.array([1e-3, -2e-3]), np.array([5e-4, 3e-4])
+    dv_end = np.zeros(2 * n)
+    dv_end[[0, 1, 2 * n - 2, 2 * n - 1]] = [dve_x[0], dve_y[0], dve_x[1], dve_y[1]]
+    s = np.arange(n) / (n - 1)
+    carrier = np.column_stack([dve_x[0] + (dve_x[1] - dve_x[0]) * s, dve_y[0] + (dve_y[1] - dve_y[0]) * s]).ravel()
+    b = dt * np.column_stack([fx, fy]).ravel() + 0.5 * dt * prm[4] * prm[1] * carrier - a @ dv_end
+    inner = np.arange(2, 2 * n - 2)
+    z = np.zeros(2 * n)
+    z[inner] = np.linalg.solve(a[np.ix_(inner, inner)], b[inner])
+    return np.concatenate([z[0::2], z[1::2]]) * np.concatenate([np.r_[0, np.ones(n - 2), 0]] * 2)
+
+
+def test_lagged_factor_is_exact_at_tolerance_zero_and_kept_while_the_geometry_holds():
+    spec, x, y, prm, fx, fy, geo, b = _lag_case()
+    dt = 3e-5
+    # tol = 0: the exact matrix, factored on every call
+    for _ in range(2):
+        got = _lagged(x, y, fx, fy, prm, dt, geo, b, 0.0)
+        ref = _exact(x, y, fx, fy, prm, dt)
+        assert np.max(np.abs(got - ref)) < 1e-10 * np.max(np.abs(ref))
+    assert b["ref"][3, 1] == 2
+    # tol > 0: the first call factors the inflated matrix, the second (same geometry, same step) reuses it
+    _, x, y, prm, fx, fy, geo, b = _lag_case()
+    first = _lagged(x, y, fx, fy, prm, dt, geo, b, 1e-2)
+    eps = b["ref"][3, 2]
+    assert 0.0 < eps <= 1e-2
+    assert eps == pytest.approx(implicit.lag_tolerance(prm, dt, geo[2, :-1].min(), 1e-2))
+    second = _lagged(x, y, fx, fy, prm, dt, geo, b, 1e-2)
+    assert b["ref"][3, 1] == 1
+    ref = _exact(x, y, fx, fy, prm, dt, 1.0 + 3.0 * eps)
+    assert np.max(np.abs(first - ref)) < 1e-10 * np.max(np.abs(ref))
+    assert np.max(np.abs(second - ref)) < 1e-10 * np.max(np.abs(ref))
+    # a new step, or an element turned by more than the tolerance, refactors
+    _lagged(x, y, fx, fy, prm, 2 * dt, geo, b, 1e-2)
+    assert b["ref"][3, 1] == 2
+    c, s = math.cos(2 * b["ref"][3, 2]), math.sin(2 * b["ref"][3, 2])
+    geo[0, 5], geo[1, 5] = c * geo[0, 5] - s * geo[1, 5], s * geo[0, 5] + c * geo[1, 5]
+    _lagged(x, y, fx, fy, prm, 2 * dt, geo, b, 1e-2)
+    assert b["ref"][3, 1] == 3
+
+
+def test_lag_tolerance_keeps_the_leak_below_a_quarter():
+    """ε²·S ≤ 1/4 for the leaked stiff part S = (ω_b·dt)² + 2·c_v·dt/m, on meshes from 60 to 960 elements at
+    their IMEX stable step; the bound falls with the mesh (the stiff part grows as h⁻⁴·dt² ∝ h⁻²)."""
+    eps = []
+    for n in (60, 240, 960):
+        spec = PanelSpec(n_elements=n)
+        x, y, _, _ = static_equilibrium(spec)
+        prm = kernel_parameters(spec, "imex")
+        dt = 0.9 * stable_step(spec, x, y, formulation="imex")
+        l0, mass = prm[0], prm[1]
+        e = implicit.lag_tolerance(prm, dt, l0 * 0.9, 1.0)
+        s = 16 * max(prm[2] / l0, prm[15], prm[16]) / (mass * (0.9 * l0) ** 2) * dt**2 + 2 * 4 * prm[8] * prm[9] * prm[
+            3] / l0 * dt / mass
+        assert e**2 * s == pytest.approx(0.25, rel=1e-9)
+        eps.append(e)
+    assert eps[0] > eps[1] > eps[2]
+
+
+def test_lagged_factor_keeps_the_answer_of_the_exact_one():
+    """The calibrated panel's spec on the forced run above (60 elements), IMEX with the default lag tolerance
+    against the factor of every step: every reported peak within 1e-4 relative (well inside the steady
+    tolerance's effect), the same orbit, with far fewer factorisations than steps."""
+    spec = PanelSpec()
+    motion = HarmonicEndMotion(13.0, 2e-3, 1e-3j, -2e-3, 1.5e-3)
+    out = {}
+    for tol in (0.0, SolverSettings().imex_lag_tol):
+        r = simulate_panel(spec, motion, SolverSettings(formulation="imex", imex_lag_tol=tol, max_cycles=120,
+                                                        window_periods=0))
+        assert r.ok and r.converged
+        out[tol] = r
+    exact, lag = out.values()
+    assert exact.info["imex_factorisations"] == exact.steps
+    assert lag.info["imex_factorisations"] < 0.5 * lag.steps
+    assert lag.orbit == exact.orbit
+    for name in ("max_acceleration_g", "max_velocity_m_s", "max_displacement_m", "mid_stress_pa",
+                 "edge_stress_pa"):
+        assert lag.summary[name] == pytest.approx(exact.summary[name], rel=1e-4), name

@@ -19,6 +19,11 @@ The matrix is symmetric positive definite and block-pentadiagonal in 2 × 2 node
 i ± 2 through the turning angles). It is stored per node, ``blk[i] = (A_ii: a, b, c; A_i,i−1: 4 values;
 A_i,i−2: 4 values)`` (row-major 2 × 2 blocks, the lower triangle of the symmetric matrix), and
 :func:`block_cholesky_solve` factors and solves it in place with unrolled 2 × 2 algebra, O(n) per step.
+
+The matrix changes only with the geometry, slowly against the step (thousands of steps per period):
+:func:`lagged_velocity_change` keeps its factor until an element has turned or stretched by more than a
+tolerance (``SolverSettings.imex_lag_tol``, capped by the stability bound of :func:`lag_tolerance`), so
+many steps cost a substitution only.
 """
 
 from __future__ import annotations
@@ -52,8 +57,9 @@ def _off_block(blk, na, ax, ay, nb, bx, by, w):
 
 
 @njit
-def assemble(x, y, prm, dt, blk, qx, qy):
-    """``M + dt/2·C + dt²/4·K_b`` of all nodes into ``blk`` (shape ``(n + 1, NBLK)``, overwritten).
+def assemble(x, y, prm, dt, blk, qx, qy, inflate=1.0):
+    """``M + inflate·(dt/2·C_KV + dt²/4·K_b) + dt/2·C_carrier`` of all nodes into ``blk`` (shape
+    ``(n + 1, NBLK)``, overwritten); ``inflate`` = 1 is the exact matrix.
 
     ``prm`` as in :func:`flipflow_opt.panel.kernel.forces`; ``qx, qy`` (length n) receive
     ``∂φ_e/∂x_{e+1} = (−e_y, e_x)/l_e`` of every element (``∂φ_e/∂x_e`` is its negative)."""
@@ -66,7 +72,7 @@ def assemble(x, y, prm, dt, blk, qx, qy):
         d = mass + (cm if 0 < i < n else 0.0)
         blk[i, 0] = d
         blk[i, 2] = d
-    cvis = 0.5 * dt * t * E0 * tau / l0  # membrane viscosity: N = t·E0·τ·(Δv·e)/l0 along e
+    cvis = inflate * 0.5 * dt * t * E0 * tau / l0  # membrane viscosity: N = t·E0·τ·(Δv·e)/l0 along e
     for e in range(n):
         dx = x[e + 1] - x[e]
         dy = y[e + 1] - y[e]
@@ -82,7 +88,7 @@ def assemble(x, y, prm, dt, blk, qx, qy):
             _off_block(blk, e + 1, ex, ey, e, ex, ey, -cvis)
     if D <= 0.0:
         return
-    wb = tau * 0.5 * dt + 0.25 * dt * dt  # bending: viscous k·τ and stiffness k, both on ∇θ·∇θᵀ
+    wb = inflate * (tau * 0.5 * dt + 0.25 * dt * dt)  # bending: viscous k·τ and stiffness k, both on ∇θ·∇θᵀ
     # ∇θ_j = ∇φ_j − ∇φ_{j−1}: node j−1: q_{j−1}; node j: −q_j − q_{j−1}; node j+1: q_j (clamp directions fixed)
     w0 = prm[15] * wb
     if w0 > 0.0:
@@ -108,13 +114,12 @@ def assemble(x, y, prm, dt, blk, qx, qy):
 
 
 @njit
-def block_cholesky_solve(blk, lo, hi, rx, ry):
-    """Solve ``A[lo:hi, lo:hi]·z = r[lo:hi]`` (node blocks ``lo … hi − 1``) in place of ``rx, ry``.
+def block_cholesky_factor(blk, lo, hi):
+    """Factor ``A[lo:hi, lo:hi] = L·Lᵀ`` (node blocks ``lo … hi − 1``) in place of ``blk``.
 
-    Block Cholesky ``A = L·Lᵀ``: per node ``L_i,i−2 = A_i,i−2·L_{i−2}^{−T}``, ``L_i,i−1 = (A_i,i−1 −
-    L_i,i−2·L_{i−1,i−2}ᵀ)·L_{i−1}^{−T}``, ``L_i·L_iᵀ = A_ii − Σ L_i,k·L_i,kᵀ``; ``blk`` is overwritten by the
-    factor (the diagonal blocks as ``(1/p, q, 1/r)`` of ``[[p, 0], [q, r]]``). Returns False if ``A`` is not
-    positive definite."""
+    Per node ``L_i,i−2 = A_i,i−2·L_{i−2}^{−T}``, ``L_i,i−1 = (A_i,i−1 − L_i,i−2·L_{i−1,i−2}ᵀ)·L_{i−1}^{−T}``,
+    ``L_i·L_iᵀ = A_ii − Σ L_i,k·L_i,kᵀ``; the diagonal blocks are stored as ``(1/p, q, 1/r)`` of
+    ``[[p, 0], [q, r]]``. Returns False if ``A`` is not positive definite."""
     for i in range(lo, hi):
         # F2 = A_i,i−2·L_{i−2}^{−T}; a row (u, v) times L^{−T} is (u/p, (v − u·q/p)/r)
         a00 = a01 = a10 = a11 = 0.0
@@ -153,6 +158,12 @@ def block_cholesky_solve(blk, lo, hi, rx, ry):
         blk[i, 2] = 1.0 / math.sqrt(s)
         blk[i, 3], blk[i, 4], blk[i, 5], blk[i, 6] = b00, b01, b10, b11
         blk[i, 7], blk[i, 8], blk[i, 9], blk[i, 10] = a00, a01, a10, a11
+    return True
+
+
+@njit
+def block_cholesky_substitute(blk, lo, hi, rx, ry):
+    """Solve ``L·Lᵀ·z = r`` with the factor of :func:`block_cholesky_factor`, in place of ``rx, ry``."""
     for i in range(lo, hi):  # L·w = r
         u = rx[i]
         v = ry[i]
@@ -177,16 +188,38 @@ def block_cholesky_solve(blk, lo, hi, rx, ry):
         v *= blk[i, 2]
         ry[i] = v
         rx[i] = (u - blk[i, 1] * v) * blk[i, 0]
-    return True
 
 
 @njit
-def implicit_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, qy, dvx, dvy):
-    """Velocity change of the interior nodes over one step (into ``dvx, dvy``) given the explicit forces
-    ``fx, fy`` at ``x_n``, the step ``dt`` and the prescribed velocity changes of the two end nodes
-    (``dvx_end[0]``: left, ``[1]``: right). Returns False if the matrix is not positive definite."""
-    n = x.size - 1
-    assemble(x, y, prm, dt, blk, qx, qy)
+def block_cholesky_solve(blk, lo, hi, rx, ry):
+    """Solve ``A[lo:hi, lo:hi]·z = r[lo:hi]`` in place of ``rx, ry`` (``blk`` is overwritten by the factor,
+    :func:`block_cholesky_factor`). Returns False if ``A`` is not positive definite."""
+    if not block_cholesky_factor(blk, lo, hi):
+        return False
+    block_cholesky_substitute(blk, lo, hi, rx, ry)
+    return True
+
+
+#: entries of the saved couplings of the first and last interior nodes to the prescribed end nodes
+NEND = 16
+
+
+@njit
+def save_end_couplings(blk, endc):
+    """Copy ``A_1,0, A_2,0, A_n,n−1, A_n,n−2`` (the prescribed ends' columns) before the factor overwrites them."""
+    n = blk.shape[0] - 1
+    for k in range(4):
+        endc[k] = blk[1, 3 + k]
+        endc[4 + k] = blk[2, 7 + k] if n > 2 else 0.0
+        endc[8 + k] = blk[n, 3 + k]
+        endc[12 + k] = blk[n, 7 + k] if n > 2 else 0.0
+
+
+@njit
+def right_hand_side(fx, fy, prm, dt, dvx_end, dvy_end, endc, dvx, dvy):
+    """``dt·f`` of the interior nodes plus the known parts (carrier damping of the end motion, the prescribed
+    end nodes' columns) into ``dvx, dvy``."""
+    n = fx.size - 1
     cm = prm[4] * prm[1]
     for i in range(1, n):
         s = i / n
@@ -196,19 +229,100 @@ def implicit_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, q
     # the prescribed end nodes' columns move to the right-hand side: A_1,0, A_2,0 and A_n−1,n = A_n,n−1ᵀ, ...
     ux, uy = dvx_end[0], dvy_end[0]
     if n > 1:
-        dvx[1] -= blk[1, 3] * ux + blk[1, 4] * uy
-        dvy[1] -= blk[1, 5] * ux + blk[1, 6] * uy
+        dvx[1] -= endc[0] * ux + endc[1] * uy
+        dvy[1] -= endc[2] * ux + endc[3] * uy
     if n > 2:
-        dvx[2] -= blk[2, 7] * ux + blk[2, 8] * uy
-        dvy[2] -= blk[2, 9] * ux + blk[2, 10] * uy
+        dvx[2] -= endc[4] * ux + endc[5] * uy
+        dvy[2] -= endc[6] * ux + endc[7] * uy
     ux, uy = dvx_end[1], dvy_end[1]
     if n > 1:
-        dvx[n - 1] -= blk[n, 3] * ux + blk[n, 5] * uy
-        dvy[n - 1] -= blk[n, 4] * ux + blk[n, 6] * uy
+        dvx[n - 1] -= endc[8] * ux + endc[10] * uy
+        dvy[n - 1] -= endc[9] * ux + endc[11] * uy
     if n > 2:
-        dvx[n - 2] -= blk[n, 7] * ux + blk[n, 9] * uy
-        dvy[n - 2] -= blk[n, 8] * ux + blk[n, 10] * uy
+        dvx[n - 2] -= endc[12] * ux + endc[14] * uy
+        dvy[n - 2] -= endc[13] * ux + endc[15] * uy
+
+
+@njit
+def implicit_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, qy, dvx, dvy):
+    """Velocity change of the interior nodes over one step (into ``dvx, dvy``) given the explicit forces
+    ``fx, fy`` at ``x_n``, the step ``dt`` and the prescribed velocity changes of the two end nodes
+    (``dvx_end[0]``: left, ``[1]``: right), with the matrix assembled and factored at ``x_n``. Returns False
+    if the matrix is not positive definite."""
+    n = x.size - 1
+    assemble(x, y, prm, dt, blk, qx, qy)
+    endc = np.empty(NEND)
+    save_end_couplings(blk, endc)
+    right_hand_side(fx, fy, prm, dt, dvx_end, dvy_end, endc, dvx, dvy)
     return block_cholesky_solve(blk, 1, n, dvx, dvy)
+
+
+@njit
+def lag_tolerance(prm, dt, lmin, tol):
+    """Largest turn or relative stretch of an element [rad, –] the factor may lag by at step ``dt``.
+
+    A turn ε leaks ``ε²`` of the stiff implicit part (bending ``ω_b² ≤ 16·k_max/(m·l²)``, Kelvin–Voigt
+    ``c_v = 4·t·E0·τ/l0`` per node, Gershgorin bounds) into the explicit one, which stays stable while
+    ``ε²·S < 4`` with ``S = (ω_b·dt)² + 2·c_v·dt/m``; the tolerance is ``min(tol, 0.5/√S)`` (``ε²·S ≤ 1/4``,
+    a margin of 16). A stretch makes the stiff part stiffer (``k ∝ 1/l²``): the lagged matrix's implicit
+    part is inflated by ``1 + 3·ε`` so that it stays above the current one."""
+    l0, mass, D, tau = prm[0], prm[1], prm[2], prm[3]
+    kmax = D / l0
+    if prm[15] > kmax:
+        kmax = prm[15]
+    if prm[16] > kmax:
+        kmax = prm[16]
+    wb2 = 16.0 * kmax / (mass * lmin * lmin)
+    cv = 4.0 * prm[8] * prm[9] * tau / l0
+    s = wb2 * dt * dt + 2.0 * cv * dt / mass
+    cap = 0.5 / math.sqrt(s) if s > 0.0 else tol
+    return tol if tol < cap else cap
+
+
+@njit
+def lagged_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, qy, dvx, dvy, geo, ref, endc, tol):
+    """:func:`implicit_velocity_change` with the factor kept while the geometry stays close to the one it was
+    assembled at: it is refactored when the step changed or any element turned or changed its length by
+    more than :func:`lag_tolerance` (at most ``tol`` [rad, relative]) since (``tol`` ≤ 0: every step, with
+    the exact matrix, identical to :func:`implicit_velocity_change`).
+
+    ``geo`` holds the current element directions and lengths (rows 0–2 of
+    :func:`flipflow_opt.panel.kernel.imex_forces`), ``ref`` (shape ``(4, n)``) those at the factorisation in
+    rows 0–2 and, in ``ref[3, 0:3]``, its step (0: none yet), the count of factorisations and the tolerance
+    in force. Returns False if the matrix is not positive definite."""
+    n = x.size - 1
+    redo = tol <= 0.0 or ref[3, 0] != dt
+    if not redo:
+        eps = ref[3, 2]
+        for e in range(n):
+            ex, ey, le = geo[0, e], geo[1, e], geo[2, e]
+            cr = ref[0, e] * ey - ref[1, e] * ex
+            dl = le / ref[2, e] - 1.0
+            if abs(cr) > eps or abs(dl) > eps or cr != cr:
+                redo = True
+                break
+    if redo:
+        eps = 0.0
+        if tol > 0.0:
+            lmin = geo[2, 0]
+            for e in range(1, n):
+                if geo[2, e] < lmin:
+                    lmin = geo[2, e]
+            eps = lag_tolerance(prm, dt, lmin, tol)
+        assemble(x, y, prm, dt, blk, qx, qy, 1.0 + 3.0 * eps)
+        save_end_couplings(blk, endc)
+        if not block_cholesky_factor(blk, 1, n):
+            return False
+        for e in range(n):
+            ref[0, e] = geo[0, e]
+            ref[1, e] = geo[1, e]
+            ref[2, e] = geo[2, e]
+        ref[3, 0] = dt
+        ref[3, 1] += 1.0
+        ref[3, 2] = eps
+    right_hand_side(fx, fy, prm, dt, dvx_end, dvy_end, endc, dvx, dvy)
+    block_cholesky_substitute(blk, 1, n, dvx, dvy)
+    return True
 
 
 def dense_matrix(blk) -> np.ndarray:

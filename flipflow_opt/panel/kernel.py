@@ -26,7 +26,7 @@ import math
 import numpy as np
 
 from flipflow_opt.panel._jit import HAVE_NUMBA, njit  # noqa: F401 (HAVE_NUMBA is re-exported)
-from flipflow_opt.panel.implicit import NBLK, implicit_velocity_change
+from flipflow_opt.panel.implicit import NBLK, NEND, lagged_velocity_change
 
 # status codes of run_segment
 OK, NONFINITE, DIVERGED, COLLAPSED, UNSTABLE_FORCED, TOO_MANY_STEPS = 0, 1, 2, 3, 4, 5
@@ -64,6 +64,8 @@ def _stress(lam, c10, c01, state):
 #: index of the formulation flag in ``prm`` (0: explicit, 1: IMEX, :mod:`flipflow_opt.panel.implicit`)
 FORMULATION = 17
 EXPLICIT, IMEX = 0, 1
+#: index of the IMEX factor's lag tolerance in ``prm`` (``SolverSettings.imex_lag_tol``)
+LAG_TOL = 18
 
 
 def work_buffers(n_nodes):
@@ -213,6 +215,107 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
 
 
 @njit
+def _turn(c, d):
+    """``atan2(c, d)`` for ``c, d`` the sine and cosine of an angle (the cross and dot products of two unit
+    vectors): ``2·atan(c/(1 + d))`` by its Taylor series to z²³ where ``|z| ≤ 0.2`` (|angle| ≤ 0.39 rad;
+    truncation below 2e-19 relative), else ``math.atan2``."""
+    if d > 0.0 and abs(c) <= 0.2 * (1.0 + d):
+        z = c / (1.0 + d)
+        z2 = z * z
+        p = 1.0 / 23.0
+        for k in range(21, 0, -2):
+            p = 1.0 / k - z2 * p
+        return 2.0 * z * p
+    return math.atan2(c, d)
+
+
+#: rows of :func:`imex_forces`'s geometry buffer: element direction (ex, ey), length, turning rate, moment,
+#: membrane bound
+GEO_ROWS = 6
+
+
+@njit
+def imex_forces(x, y, vx, vy, fx, fy, prm, geo):
+    """The forces of :func:`forces` (the same model, all nodes, into ``fx, fy``) in one pass for the IMEX
+    step; returns ``(membrane stable step 2/ω_max, min element length)``.
+
+    ``geo`` (shape ``(GEO_ROWS, n + 1)``) receives per element the direction ``ex, ey`` and length (rows 0–2,
+    for :func:`flipflow_opt.panel.implicit.lagged_velocity_change`). The turning angles are
+    ``atan2(e_{j−1} × e_j, e_{j−1}·e_j)`` (:func:`_turn`), equal to :func:`forces`' wrapped difference of
+    element angles."""
+    n = x.size - 1
+    l0, mass, D, tau, ccar = prm[0], prm[1], prm[2], prm[3], prm[4]
+    c10, c01, state, t, E0 = prm[5], prm[6], int(prm[7]), prm[8], prm[9]
+    p, gx, gy, phiL, phiR = prm[10], prm[11], prm[12], prm[13], prm[14]
+    cm = ccar * mass
+    inv_n = 1.0 / n
+    for i in range(n + 1):
+        sfr = i * inv_n
+        vcx = vx[0] + (vx[n] - vx[0]) * sfr
+        vcy = vy[0] + (vy[n] - vy[0]) * sfr
+        fx[i] = mass * gx - cm * (vx[i] - vcx)
+        fy[i] = mass * gy - cm * (vy[i] - vcy)
+    gex = geo[0]
+    gey = geo[1]
+    gl = geo[2]
+    phid = geo[3]
+    mom = geo[4]
+    bm = geo[5]
+    lmin = 1e300
+    kvis = t * E0 * tau / l0
+    for e in range(n):
+        dx = x[e + 1] - x[e]
+        dy = y[e + 1] - y[e]
+        le = math.sqrt(dx * dx + dy * dy)
+        if le < lmin:
+            lmin = le
+        il = 1.0 / le
+        ex = dx * il
+        ey = dy * il
+        gex[e] = ex
+        gey[e] = ey
+        gl[e] = le
+        dvx = vx[e + 1] - vx[e]
+        dvy = vy[e + 1] - vy[e]
+        ps, tang = _stress(le / l0, c10, c01, state)
+        nf = t * ps + kvis * (dvx * ex + dvy * ey)
+        hx = 0.5 * p * dy
+        hy = -0.5 * p * dx
+        fx[e] += nf * ex + hx
+        fy[e] += nf * ey + hy
+        fx[e + 1] += hx - nf * ex
+        fy[e + 1] += hy - nf * ey
+        phid[e] = (ex * dvy - ey * dvx) * il
+        kax = tang * t / l0
+        kgeo = abs(t * ps) * il
+        bm[e] = kax if kax > kgeo else kgeo
+    if D > 0.0:
+        kin = D / l0
+        cl, sl = math.cos(phiL), math.sin(phiL)
+        mom[0] = prm[15] * (_turn(cl * gey[0] - sl * gex[0], cl * gex[0] + sl * gey[0]) + tau * phid[0])
+        for j in range(1, n):
+            ax, ay, bx, by = gex[j - 1], gey[j - 1], gex[j], gey[j]
+            mom[j] = kin * (_turn(ax * by - ay * bx, ax * bx + ay * by) + tau * (phid[j] - phid[j - 1]))
+        cr, sr = math.cos(phiR), math.sin(phiR)
+        ax, ay = gex[n - 1], gey[n - 1]
+        mom[n] = prm[16] * (_turn(ax * sr - ay * cr, ax * cr + ay * sr) - tau * phid[n - 1])
+        for e in range(n):
+            g = (mom[e] - mom[e + 1]) / gl[e]
+            fx[e + 1] += g * gey[e]
+            fy[e + 1] -= g * gex[e]
+            fx[e] -= g * gey[e]
+            fy[e] += g * gex[e]
+    wmax2 = 0.0
+    for i in range(1, n):
+        b = 2.0 * (bm[i - 1] + bm[i])
+        if b > wmax2 or b != b:
+            wmax2 = b
+    if not (wmax2 > 0.0):
+        return 0.0, lmin
+    return 2.0 / math.sqrt(wmax2 / mass), lmin
+
+
+@njit
 def end_positions(t, mode, omega, fcoef, pc_t, pc_c, ramp_T, span, out):
     """Positions of the two ends at time t into out = (xL, yL, xR, yR)."""
     for j in range(4):
@@ -250,7 +353,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
                 rec_vy, rec_ax, rec_ay, peak_a, peak_v):
     """Advance from ``state[0]`` (time) to ``t_end`` with step ``dt_base``, halved whenever it exceeds
     ``safety × stable limit`` (so that ``t_end`` is hit exactly). ``state`` = [t, dt_prev, n_halvings,
-    min_dtcrit]; velocities are the half-step ones.
+    min_dtcrit[, IMEX factorisations, accumulated]]; velocities are the half-step ones.
 
     With ``record``, the state is sampled at the first step at or after every multiple of ``rec_dt``
     from the segment start, and the per-node peaks of the raw acceleration and velocity magnitudes
@@ -271,6 +374,10 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     blk = np.zeros((n + 1, NBLK))
     qx = np.zeros(n)
     qy = np.zeros(n)
+    geo = np.zeros((GEO_ROWS, n + 1))
+    ref = np.zeros((4, n))
+    endc = np.zeros(NEND)
+    lag_tol = prm[LAG_TOL] if imex and prm.size > LAG_TOL else 0.0
     dve_x = np.zeros(2)
     dve_y = np.zeros(2)
     t = state[0]
@@ -282,7 +389,10 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     t_next_rec = t
     remaining = int(round((t_end - t) / dt))
     while remaining > 0:
-        dtc, lmin = forces(x, y, vx, vy, fx, fy, prm, True, work)
+        if imex:
+            dtc, lmin = imex_forces(x, y, vx, vy, fx, fy, prm, geo)
+        else:
+            dtc, lmin = forces(x, y, vx, vy, fx, fy, prm, True, work)
         if lmin < lcollapse:
             state[0] = t
             return COLLAPSED, steps, nrec
@@ -313,7 +423,8 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
             dve_y[0] = (endp[1] - y[0]) / dt - vy[0]
             dve_x[1] = (endp[2] - x[n]) / dt - vx[n]
             dve_y[1] = (endp[3] - y[n]) / dt - vy[n]
-            if not implicit_velocity_change(x, y, fx, fy, prm, dth, dve_x, dve_y, blk, qx, qy, acx, acy):
+            if not lagged_velocity_change(x, y, fx, fy, prm, dth, dve_x, dve_y, blk, qx, qy, acx, acy, geo, ref, endc,
+                                          lag_tol):
                 state[0] = t
                 return NONFINITE, steps, nrec
             for i in range(1, n):
@@ -384,6 +495,8 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
             return DIVERGED, steps, nrec
     state[0] = t_end
     state[1] = dt_prev
+    if state.size > 4:
+        state[4] += ref[3, 1]
     return OK, steps, nrec
 
 

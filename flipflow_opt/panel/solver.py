@@ -53,6 +53,11 @@ class SolverSettings:
         bending); ``"imex"``, the same step with the viscosity and the bending stiffness linearly implicit
         (:mod:`flipflow_opt.panel.implicit`: a banded solve per step; the step follows the membrane's
         wave speed, ∝ h).
+    imex_lag_tol : float
+        The IMEX matrix's factor is kept from step to step until an element has turned by more than this
+        [rad] or changed its length by more than this (relative) since it was factored (1e-2; 0: every
+        step; the stability bound of :func:`~flipflow_opt.panel.implicit.lag_tolerance` caps it). See
+        :mod:`flipflow_opt.panel.implicit`.
     dt_s : float, optional
         Forced time step [s]; rounded so that a period holds a whole number of steps. A step above the
         stable limit is an error unless ``allow_unstable`` (for tests).
@@ -95,6 +100,7 @@ class SolverSettings:
     """
 
     formulation: str = "explicit"
+    imex_lag_tol: float = 1e-2
     dt_s: float | None = None
     allow_unstable: bool = False
     safety: float = 0.9
@@ -119,6 +125,7 @@ class SolverSettings:
 
     def __post_init__(self):
         formulation_code(self.formulation)
+        check_range("imex_lag_tol", self.imex_lag_tol, 0.0, 0.1)
         if self.dt_s is not None:
             check_positive("dt_s", self.dt_s)
         check_range("safety", self.safety, 0.0, 1.0, low_open=True)
@@ -154,8 +161,9 @@ class SolverSettings:
                                  "settle")
 
 
-def kernel_parameters(spec: PanelSpec, formulation: str = "explicit") -> np.ndarray:
-    """Parameter vector ``prm`` of the compiled kernel (the last entry: the formulation's code)."""
+def kernel_parameters(spec: PanelSpec, formulation: str = "explicit", lag_tol: float = 0.0) -> np.ndarray:
+    """Parameter vector ``prm`` of the compiled kernel (the last entries: the formulation's code and the IMEX
+    factor's lag tolerance, :attr:`SolverSettings.imex_lag_tol`)."""
     m = spec.material
     n = spec.n_elements
     l0 = spec.reference_length_m / n
@@ -167,7 +175,7 @@ def kernel_parameters(spec: PanelSpec, formulation: str = "explicit") -> np.ndar
         l0, spec.mass_per_area * l0, spec.bending_stiffness, spec.loss_factor / w_ref,
         2.0 * spec.carrier_damping_ratio * w_ref, m.C10, m.C01, m.state_code, spec.thickness_m,
         m.initial_modulus, spec.pressure_pa, -g * math.sin(inc), -g * math.cos(inc), phi_l, phi_r, k_l, k_r,
-        formulation_code(formulation),
+        formulation_code(formulation), lag_tol,
     ])
 
 
@@ -320,7 +328,7 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
             settings = dataclasses.replace(settings, n_cycles=1, ramp_cycles=0.0)
         period = period_s if period_s is not None else float(pc_t[-1] - pc_t[0])
         check_positive("period_s", period)
-    prm = kernel_parameters(spec, settings.formulation)
+    prm = kernel_parameters(spec, settings.formulation, settings.imex_lag_tol)
     xs, ys, res, static_steps = static_equilibrium(spec, settings)
     dtc0 = stable_step(spec, xs, ys, formulation=settings.formulation)
     if settings.dt_s is not None:
@@ -333,7 +341,7 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     dt = period / n_per
     x, y = xs.copy(), ys.copy()
     vx, vy = np.zeros_like(x), np.zeros_like(x)
-    state = np.array([0.0, 0.0, 0.0, np.inf])
+    state = np.array([0.0, 0.0, 0.0, np.inf, 0.0])
     ramp_T = settings.ramp_cycles * period
     div_limit = settings.divergence_span_factor * spec.span_m
     dummy1 = np.zeros(1)
@@ -431,6 +439,7 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
                           wall_time_s=time.perf_counter() - t_wall, dt_s=dt, n_halvings=int(state[2]),
                           min_stable_dt_s=float(state[3]), static_residual=res, static_steps=static_steps,
                           stable_dt_static_s=dtc0)
+    result = dataclasses.replace(result, info={**result.info, "imex_factorisations": int(state[4])})
     if window is None:
         return result
     # an unsettled or chaotic run: the summary peaks are the window's percentiles (the distributions stay
@@ -484,7 +493,7 @@ def _unsettled_window(spec, motion, settings, xs, ys, x, y, vx, vy, state, dt, r
 
 def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *, end_motion=None,
                          dt_s: float | None = None, allow_unstable: bool = False, safety: float = 0.9,
-                         record_hz: float = 20_000.0, formulation: str = "explicit"):
+                         record_hz: float = 20_000.0, formulation: str = "explicit", imex_lag_tol: float = 1e-2):
     """Integrate the strip from a given state (velocities at t = 0) for ``duration_s`` [s], ends fixed
     at their initial positions or following ``end_motion`` (no ramp). For verification and studies of
     free vibration.
@@ -500,7 +509,7 @@ def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *
     if x.shape != (n + 1,) or y.shape != (n + 1,):
         raise ParameterError("x0", f"array of shape {x.shape}", f"shape ({n + 1},)")
     dtc0 = stable_step(spec, x, y, formulation=formulation)
-    prm = kernel_parameters(spec, formulation)
+    prm = kernel_parameters(spec, formulation, imex_lag_tol)
     if dt_s is not None:
         check_positive("dt_s", dt_s)
         if dt_s > dtc0 and not allow_unstable:
