@@ -1,31 +1,38 @@
-"""The IMEX formulation of the panel against the explicit one (``SolverSettings.formulation``).
+"""The IMEX formulation of the panel against the explicit one (``SolverSettings.formulation``), in one run.
 
 1. Stable step [µs] at the static state of ``Design.from_paper()``'s panel for 60–480 elements: explicit
    with the default damping, with bending off, with η = 0, with both off; IMEX at the default damping.
    Slopes of log dt against log h.
-2. Cost of one step (µs, node-steps per second) of both kernels, ``kernel.run_segment`` timed alone over a
-   run of ``--periods`` excitation periods each (``n_cycles``), and their ratio.
-3. Equal accuracy: ``evaluate`` of ``Design.from_paper()`` with both formulations at ``--elements``
-   (default 120; ``--elements 240`` takes minutes for the explicit one): wall time, its ratio, and every
+2. Cost of one step (µs, node-steps per second) of the explicit kernel, the IMEX kernel factoring on every
+   step (``imex_lag_tol = 0``) and the IMEX kernel with its lagged factor (the default), ``kernel.run_segment``
+   timed alone over ``--periods`` excitation periods each (``n_cycles``), at 120, 240 and ``--elements``.
+3. Equal accuracy: ``evaluate`` of ``Design.from_paper()`` with both formulations at ``--elements`` (one
+   discretisation, so one accuracy; the explicit run takes minutes): wall time, its ratio, and every
    reported peak of both (they must agree within 2 %).
+4. Speed of a mesh-converged evaluation: the median of 5 warm ``evaluate(Design.from_paper())`` at
+   ``--elements`` with the default (IMEX) settings.
+5. Cycles to settle over the quickstart box (its eight corners and the calibrated point, two processes):
+   periods run, steps, node-steps, wall time and orbit of each; median and worst.
 
-    python benchmarks/bench_imex.py [--elements 120] [--periods 6]
+    python benchmarks/bench_imex.py [--elements 320] [--periods 6] [--skip-explicit]
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import time
+from concurrent.futures import ProcessPoolExecutor
 from unittest import mock
 
 import numpy as np
 from _common import machine_info
 from bench_panel import Timed
 
-from flipflow_opt.panel import SolverSettings, kernel, simulate_panel, stable_step, static_equilibrium
+from flipflow_opt.panel import PanelSpec, SolverSettings, kernel, simulate_panel, stable_step, static_equilibrium
 from flipflow_opt.pipeline.design import Design
-from flipflow_opt.pipeline.evaluation import end_motion, evaluate
+from flipflow_opt.pipeline.evaluation import end_motion, evaluate, evaluate_with_panel
 
 COUNTS = (60, 120, 240, 480)
 PEAKS = ("panel_max_acceleration_g", "panel_max_displacement_m", "panel_max_velocity_m_s", "panel_mid_stress_pa",
@@ -51,22 +58,26 @@ def stable_steps(panel):
         print(f"| {name} | " + " | ".join(f"{1e6 * d:.3g}" for d in dts) + f" | {slope:.2f} |")
 
 
-def step_cost(design, periods):
-    print("\n| elements | explicit µs/step | IMEX µs/step | ratio | explicit M node-steps/s | IMEX M node-steps/s |")
-    print("|---:|---:|---:|---:|---:|---:|")
+KERNELS = {"explicit": dict(formulation="explicit"),
+           "IMEX, factor every step": dict(formulation="imex", imex_lag_tol=0.0),
+           "IMEX, lagged factor (default)": dict(formulation="imex")}
+
+
+def step_cost(design, periods, counts):
+    print("\n| elements | kernel | µs/step | M node-steps/s | factorisations / steps |")
+    print("|---:|---|---:|---:|---:|")
     motion = end_motion(design)[-1]
-    for n in (120, 240):
+    for n in counts:
         panel = dataclasses.replace(design.panel, n_elements=n)
-        out = {}
-        for form in ("explicit", "imex"):
-            settings = SolverSettings(formulation=form, n_cycles=periods)
+        for name, kw in KERNELS.items():
+            settings = SolverSettings(n_cycles=periods, **kw)
             simulate_panel(panel, motion, dataclasses.replace(settings, n_cycles=1))  # compile / load
             timer = Timed(kernel.run_segment)  # the stepping alone, as benchmarks/bench_panel.py
             with mock.patch.object(kernel, "run_segment", timer):
                 r = simulate_panel(panel, motion, settings)
-            out[form] = (timer.seconds / r.steps, r.steps * (n + 1) / timer.seconds)
-        (ue, re_), (ui, ri) = out["explicit"], out["imex"]
-        print(f"| {n} | {1e6 * ue:.1f} | {1e6 * ui:.1f} | {ui / ue:.2f} | {re_ / 1e6:.2f} | {ri / 1e6:.2f} |")
+            fac = r.info["imex_factorisations"] / r.steps if kw["formulation"] == "imex" else float("nan")
+            print(f"| {n} | {name} | {1e6 * timer.seconds / r.steps:.1f} | "
+                  f"{r.steps * (n + 1) / timer.seconds / 1e6:.2f} | {fac:.3f} |")
 
 
 def equal_accuracy(design, n):
@@ -91,16 +102,67 @@ def equal_accuracy(design, n):
     print(f"largest difference {100 * worst:.2f} % ({'within' if worst < 0.02 else 'NOT within'} 2 %)")
 
 
+def warm_evaluate(design, n, repeats=5):
+    d = dataclasses.replace(design, panel=dataclasses.replace(design.panel, n_elements=n))
+    evaluate(d)  # compile / load
+    walls = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        m = evaluate(d)
+        walls.append(time.perf_counter() - t0)
+    print(f"\nevaluate(Design.from_paper()) at {n} elements, {d.solver.formulation}, {repeats} warm runs: median "
+          f"{np.median(walls):.2f} s (min {min(walls):.2f}, max {max(walls):.2f}); "
+          f"{m['panel_max_acceleration_g']:.3f} g, {m['panel_orbit']}")
+
+
+def _settle(args):
+    name, design = args
+    t0 = time.perf_counter()
+    rec, res = evaluate_with_panel(design)
+    wall = time.perf_counter() - t0
+    if res is None or not res.ok:
+        return name, rec["status"], None, None, None, wall
+    return name, res.orbit, res.cycles, res.steps, res.info["node_steps"], wall
+
+
+def settle_box(design, n, processes=2):
+    pts = [("from_paper", design)]
+    for k2x, xi, z in itertools.product((5e4, 7e4), (0.05, 0.2), (8.0, 20.0)):  # studies/quickstart.toml
+        body = dataclasses.replace(design.body, k2x=k2x, k2y=2 * k2x, xi_x=xi, xi_y=xi, z_x=z, z_y=z)
+        pts.append((f"k2x={k2x:g} xi={xi:g} z={z:g}", dataclasses.replace(design, body=body)))
+    pts = [(name, dataclasses.replace(d, panel=dataclasses.replace(d.panel, n_elements=n))) for name, d in pts]
+    evaluate(dataclasses.replace(design, panel=dataclasses.replace(design.panel, n_elements=20)))  # compile / load
+    with ProcessPoolExecutor(processes) as pool:
+        rows = list(pool.map(_settle, pts))
+    print(f"\nCycles to settle at {n} elements ({design.solver.formulation}, {processes} processes):\n")
+    print("| point | orbit | periods run | steps | M node-steps | wall [s] | M node-steps/s |")
+    print("|---|---|---:|---:|---:|---:|---:|")
+    for name, orbit, cyc, steps, ns, wall in rows:
+        if cyc is None:
+            print(f"| {name} | {orbit} | | | | {wall:.1f} | |")
+            continue
+        print(f"| {name} | {orbit} | {cyc} | {steps} | {ns / 1e6:.1f} | {wall:.1f} | {ns / wall / 1e6:.2f} |")
+    periodic = [r for r in rows if r[1].startswith("period-")]
+    cyc = [r[2] for r in periodic]
+    if cyc:
+        print(f"\nperiodic points: {len(cyc)} of {len(rows)}; periods run median {np.median(cyc):.0f}, worst "
+              f"{max(cyc)}; wall median {np.median([r[5] for r in periodic]):.1f} s (two at a time)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--elements", type=int, default=120)
+    ap.add_argument("--elements", type=int, default=PanelSpec().n_elements)
     ap.add_argument("--periods", type=int, default=6)
+    ap.add_argument("--skip-explicit", action="store_true", help="leave out item 3 (minutes at fine meshes)")
     args = ap.parse_args()
     print(machine_info())
     design = Design.from_paper()
     stable_steps(design.panel)
-    step_cost(design, args.periods)
-    equal_accuracy(design, args.elements)
+    step_cost(design, args.periods, sorted({120, 240, args.elements}))
+    if not args.skip_explicit:
+        equal_accuracy(design, args.elements)
+    warm_evaluate(design, args.elements)
+    settle_box(design, args.elements)
 
 
 if __name__ == "__main__":

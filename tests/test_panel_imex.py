@@ -294,9 +294,30 @@ def test_lagged_factor_is_exact_at_tolerance_zero_and_kept_while_the_geometry_ho
     assert b["ref"][3, 1] == 3
 
 
-def test_lag_tolerance_keeps_the_leak_below_a_quarter():
-    """ε²·S ≤ 1/4 for the leaked stiff part S = (ω_b·dt)² + 2·c_v·dt/m, on meshes from 60 to 960 elements at
-    their IMEX stable step; the bound falls with the mesh (the stiff part grows as h⁻⁴·dt² ∝ h⁻²)."""
+def _two_dof_radius(S, eps, soft):
+    """Spectral radius of the IMEX step (dt = m = 1) for a stiff spring S along x whose implicit matrix lags
+    by a turn ``eps``, and an explicit soft spring ``soft`` along y (central difference, no matrix)."""
+    g, gl = np.array([1.0, 0.0]), np.array([math.cos(eps), math.sin(eps)])
+    k = S * np.outer(g, g) + soft * np.diag([0.0, 1.0])
+    ak = np.linalg.solve(np.eye(2) + S / 4 * np.outer(gl, gl), k)
+    step = np.block([[np.eye(2), -ak], [np.eye(2), np.eye(2) - ak]])  # (v, x) -> (v - A⁻¹Kx, x + v_new)
+    return max(abs(np.linalg.eigvals(step)))
+
+
+@pytest.mark.parametrize("S", [10.0, 150.0, 1e4])
+def test_the_lag_bound_is_a_quarter_of_the_two_dof_stability_limit(S):
+    """The analysis behind ``implicit.lag_tolerance``: with the soft spring at (ω·dt)² = 3 (above the
+    solver's 0.9 × 0.95 of its limit, 2.92), the step is stable at ``eps = 0.5/S`` and unstable at
+    ``eps = 2.5/S``; the stable limit of ``eps·S`` lies between 2 and 2.5 whatever S (a first-order leak:
+    ``eps ∝ 1/S``, not ``1/√S``)."""
+    assert _two_dof_radius(S, 0.5 / S, soft=3.0) <= 1.0 + 1e-9
+    assert _two_dof_radius(S, 2.5 / S, soft=3.0) > 1.0 + 1e-6
+    assert _two_dof_radius(S, 0.0, soft=3.0) <= 1.0 + 1e-9
+
+
+def test_lag_tolerance_is_half_over_the_stiff_part():
+    """``eps·S = 1/2`` for the leaked stiff part S = (ω_b·dt)² + 2·c_v·dt/m, on meshes from 60 to 960 elements
+    at their IMEX stable step; the bound falls with the mesh."""
     eps = []
     for n in (60, 240, 960):
         spec = PanelSpec(n_elements=n)
@@ -307,9 +328,28 @@ def test_lag_tolerance_keeps_the_leak_below_a_quarter():
         e = implicit.lag_tolerance(prm, dt, l0 * 0.9, 1.0)
         s = 16 * max(prm[2] / l0, prm[15], prm[16]) / (mass * (0.9 * l0) ** 2) * dt**2 + 2 * 4 * prm[8] * prm[9] * prm[
             3] / l0 * dt / mass
-        assert e**2 * s == pytest.approx(0.25, rel=1e-9)
+        assert e * s == pytest.approx(0.5, rel=1e-9)
         eps.append(e)
     assert eps[0] > eps[1] > eps[2]
+
+
+def test_lagged_factor_is_stable_on_a_fine_mesh_of_a_thick_panel():
+    """The stiffest case of the mesh study (10 mm panel of the paper design, 640 elements, S ≈ 900): a bound
+    of ``0.5/√S`` let the factor lag by 1e-2 rad there and the step blew up (raw peaks of 2·10⁴ g against
+    9 g); with ``0.5/S`` two periods give the exact factor's peaks."""
+    import flipflow_opt as ff
+    from flipflow_opt.pipeline.evaluation import end_motion
+
+    d = ff.Design.from_paper()
+    spec = dataclasses.replace(d.panel, thickness_m=0.010, n_elements=640)
+    motion = end_motion(dataclasses.replace(d, panel=spec))[-1]
+    out = [simulate_panel(spec, motion, SolverSettings(formulation="imex", imex_lag_tol=tol, n_cycles=2))
+           for tol in (0.0, 1e-2)]
+    assert all(r.ok for r in out)
+    exact, lag = out
+    assert lag.info["imex_factorisations"] < lag.steps
+    for name in ("max_acceleration_raw_g", "max_velocity_m_s", "max_stress_pa"):
+        assert lag.summary[name] == pytest.approx(exact.summary[name], rel=1e-3), name
 
 
 def test_lagged_factor_keeps_the_answer_of_the_exact_one():

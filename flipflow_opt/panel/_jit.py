@@ -1,4 +1,9 @@
-"""The numba decorator of the panel's compiled loops (plain Python if numba is missing)."""
+"""The numba decorator of the panel's compiled loops (plain Python if numba is missing).
+
+numba's on-disk cache is checked against each function's own file only: a compiled caller keeps the code of
+a callee in another module. After editing a kernel module in a working copy, delete
+``flipflow_opt/panel/__pycache__/*.nb[ic]`` (an installed copy is unaffected: installing rewrites every file).
+"""
 
 from __future__ import annotations
 

@@ -261,11 +261,13 @@ def implicit_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, q
 def lag_tolerance(prm, dt, lmin, tol):
     """Largest turn or relative stretch of an element [rad, –] the factor may lag by at step ``dt``.
 
-    A turn ε leaks ``ε²`` of the stiff implicit part (bending ``ω_b² ≤ 16·k_max/(m·l²)``, Kelvin–Voigt
-    ``c_v = 4·t·E0·τ/l0`` per node, Gershgorin bounds) into the explicit one, which stays stable while
-    ``ε²·S < 4`` with ``S = (ω_b·dt)² + 2·c_v·dt/m``; the tolerance is ``min(tol, 0.5/√S)`` (``ε²·S ≤ 1/4``,
-    a margin of 16). A stretch makes the stiff part stiffer (``k ∝ 1/l²``): the lagged matrix's implicit
-    part is inflated by ``1 + 3·ε`` so that it stays above the current one."""
+    A turn ε of the stiff implicit part's direction (bending ``ω_b² ≤ 16·k_max/(m·l²)``, Kelvin–Voigt
+    ``c_v = 4·t·E0·τ/l0`` per node, Gershgorin bounds) leaves a mismatch of first order, ``±ε·k``, to the
+    explicit step. Two degrees of freedom (a stiff spring along a direction the matrix lags by ε, a soft
+    explicit one across it at up to its own stable limit) stay stable while ``ε·S < 2`` with
+    ``S = (ω_b·dt)² + 2·c_v·dt/m`` (``tests/test_panel_imex.py`` computes that threshold); the tolerance is
+    ``min(tol, 0.5/S)``, a margin of 4. A stretch makes the stiff part stiffer (``k ∝ 1/l²``): the lagged
+    matrix's implicit part is inflated by ``1 + 3·ε`` so that it stays above the current one."""
     l0, mass, D, tau = prm[0], prm[1], prm[2], prm[3]
     kmax = D / l0
     if prm[15] > kmax:
@@ -275,7 +277,7 @@ def lag_tolerance(prm, dt, lmin, tol):
     wb2 = 16.0 * kmax / (mass * lmin * lmin)
     cv = 4.0 * prm[8] * prm[9] * tau / l0
     s = wb2 * dt * dt + 2.0 * cv * dt / mass
-    cap = 0.5 / math.sqrt(s) if s > 0.0 else tol
+    cap = 0.5 / s if s > 0.0 else tol
     return tol if tol < cap else cap
 
 
