@@ -54,7 +54,7 @@ def test_failed_and_unsettled_points_are_violations_where_the_problem_says_so():
 
 def test_the_report_opens_with_a_violated_drift_corner(tmp_path, flipflow, monkeypatch):
     """A real small study; its report rebuilt with the stress at one drift corner made 1.5 × the cap: the
-    report's first lines name that corner and the constraint."""
+    report's lines above its first section name that corner and the constraint."""
     assert flipflow("run", TWO, "--name", "w", "--n-trials", 4, "--out", tmp_path, "--quiet",
                     cwd=tmp_path).returncode == 0
     report = (tmp_path / "w" / "report.md").read_text()  # the frequency sensitivity of the best design
@@ -73,7 +73,8 @@ def test_the_report_opens_with_a_violated_drift_corner(tmp_path, flipflow, monke
 
     monkeypatch.setattr(optimise_report, "evaluate_many", manufactured)
     assert flipflow("report", "w", "--out", tmp_path, "--quiet", cwd=tmp_path).returncode == 0
-    head = (tmp_path / "w" / "report.md").read_text().splitlines()[:12]
+    lines = (tmp_path / "w" / "report.md").read_text().splitlines()
+    head = lines[:next(i for i, ln in enumerate(lines) if ln.startswith("## "))]  # above the first section
     assert any(line.startswith("**Warning: the best design violates a constraint under damping drift**")
                for line in head), head
     assert "- xi_x × 0.8: panel_max_stress_pa ≤ 500000 (7.5e+05, margin -50.0 %)" in head

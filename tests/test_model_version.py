@@ -28,6 +28,10 @@ FINGERPRINTS = {
         "panel_max_displacement_m": 0.01768757864597887, "relative_displacement_x_m": 0.007890050072786663,
         "floating_frame_acceleration_x_g": 5.018772397386746, "panel_mid_stress_pa": 97094.92984895094,
         "panel_edge_stress_pa": 487844.196210536},
+    3: {"panel_max_acceleration_g": 38.13192637125306, "panel_max_stress_pa": 487995.6495974356,
+        "panel_max_displacement_m": 0.017716100851805038, "relative_displacement_x_m": 0.007890050072786663,
+        "floating_frame_acceleration_x_g": 5.018772397386746, "panel_mid_stress_pa": 97063.55447354741,
+        "panel_edge_stress_pa": 487995.6495974356},
 }
 
 

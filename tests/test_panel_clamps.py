@@ -6,6 +6,7 @@ deflection ``a·L/4``); the energy and the stresses use the same clamp as the ke
 stresses converge with the mesh where the element next to the clamp does not."""
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -16,6 +17,10 @@ from flipflow_opt.panel import Clamp, PanelSpec
 from flipflow_opt.panel.energy import strip_energy
 from flipflow_opt.panel.result import nodal_curvature, section_stresses, surface_stresses
 from flipflow_opt.panel.solver import static_equilibrium
+
+#: this module's tests run on the first round's 60-element mesh unless they set one (the library's default, 320
+#: elements, is the mesh-converged one: docs/panel.md, "Mesh study")
+PanelSpec = functools.partial(PanelSpec, n_elements=60)
 
 L, T = 0.30, 0.006
 

@@ -3,6 +3,7 @@ frequencies, energy conservation of the undamped strip, the stable step against 
 found by bisection, rigid translation, and the forced-step contract. The string modes, the energy and the
 rigid translation are checked for both formulations (``SolverSettings.formulation``)."""
 
+import functools
 import math
 
 import numpy as np
@@ -21,6 +22,10 @@ from flipflow_opt.panel import (
     strip_energy,
 )
 from flipflow_opt.panel.result import surface_stresses
+
+#: this module's tests run on the first round's 60-element mesh unless they set one (the library's default, 320
+#: elements, is the mesh-converged one: docs/panel.md, "Mesh study")
+PanelSpec = functools.partial(PanelSpec, n_elements=60)
 
 SPAN = 0.30
 UNDAMPED = dict(loss_factor=0.0, carrier_damping_ratio=0.0)
@@ -234,8 +239,8 @@ def test_kelvin_voigt_lowers_the_stable_step(state):
 
 
 def test_blow_up_is_reported_as_status_not_exception():
-    cases = [PanelSpec(slack_m=-0.01, **FREE), PanelSpec(slack_m=-0.01, bending=False, **FREE), PanelSpec(),
-             PanelSpec(bending=False, loss_factor=0.0)]
+    cases = [PanelSpec(slack_m=-0.01, **FREE), PanelSpec(slack_m=-0.01, bending=False, **FREE),
+             PanelSpec(), PanelSpec(bending=False, loss_factor=0.0)]
     for spec in cases:
         if spec.slack_m > 0:
             x, y, _, _ = static_equilibrium(PanelSpec(bending=spec.bending))
@@ -305,7 +310,7 @@ def test_forced_step_above_limit_raises_in_simulate_panel():
     xs, ys, _, _ = static_equilibrium(spec)
     dt = 3.0 * stable_step(spec, xs, ys)
     with pytest.raises(ParameterError) as exc:
-        simulate_panel(spec, MOTION, SolverSettings(dt_s=dt))
+        simulate_panel(spec, MOTION, SolverSettings(formulation="explicit", dt_s=dt))
     assert exc.value.field == "dt_s"
     assert "dt_s" in str(exc.value) and repr(dt)[:8] in str(exc.value)
 
@@ -328,7 +333,7 @@ def test_unstable_forced_run_is_reported_as_failed_not_numbers():
     spec = PanelSpec()
     xs, ys, _, _ = static_equilibrium(spec)
     dt = 3.0 * stable_step(spec, xs, ys)
-    res = simulate_panel(spec, MOTION, SolverSettings(dt_s=dt, allow_unstable=True))
+    res = simulate_panel(spec, MOTION, SolverSettings(formulation="explicit", dt_s=dt, allow_unstable=True))
     assert res.status.startswith("failed:")
     assert not res.ok and res.converged is False and res.period_multiple is None
     for key in ("max_deflection_m", "max_displacement_m", "max_velocity_m_s", "max_acceleration_g",

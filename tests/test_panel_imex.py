@@ -5,6 +5,7 @@ mesh convergence. The dynamic references (taut-string modes, the clamped beam's 
 100 undamped periods, rigid translation) run for both formulations in tests/test_panel_dynamics.py."""
 
 import dataclasses
+import functools
 import math
 
 import numpy as np
@@ -22,6 +23,10 @@ from flipflow_opt.panel import (
     static_equilibrium,
 )
 from flipflow_opt.panel.solver import kernel_parameters
+
+#: this module's tests run on the first round's 60-element mesh unless they set one (the library's default, 320
+#: elements, is the mesh-converged one: docs/panel.md, "Mesh study")
+PanelSpec = functools.partial(PanelSpec, n_elements=60)
 
 SPAN = 0.30
 FREE = dict(pressure_pa=0.0, gravity_m_s2=0.0)

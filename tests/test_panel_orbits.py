@@ -2,11 +2,14 @@
 is reported as ``period-4`` with peaks over the whole orbit that do not depend on the cycle cap; a
 period-1 case stays ``period-1``; a fixed number of cycles is ``unchecked``; bad settings name the field.
 The period-4 point is the calibrated machine at ξ = 0.03 (z = 10), where the first round reported
-111.7 / 127.4 / 137.7 / 137.8 g for caps of 200–203 cycles (it checked one and two periods only)."""
+111.7 / 127.4 / 137.7 / 137.8 g for caps of 200–203 cycles (it checked one and two periods only); these tests
+run on the first round's discretisation (60 elements, explicit), where those figures and the chaotic case's
+were measured."""
 
 import dataclasses
 
 import pytest
+from _discretisation import first_round
 
 import flipflow_opt as ff
 from flipflow_opt._validation import ParameterError
@@ -20,7 +23,7 @@ def _with(design, **solver):
 
 
 def test_a_period_4_orbit_is_found_and_its_peaks_do_not_depend_on_the_cap():
-    d = ff.Design.from_paper().replace_path("body.xi_x", 0.03)
+    d = first_round(ff.Design.from_paper().replace_path("body.xi_x", 0.03))  # where the first round measured
     # the three caps and the period-2 check run side by side (two processes); the window of the unsettled
     # check is short (its peaks are not the subject)
     *recs, two = ff.evaluate_many([*(_with(d, max_cycles=cap) for cap in (200, 237, 301)),
@@ -36,12 +39,12 @@ def test_a_period_4_orbit_is_found_and_its_peaks_do_not_depend_on_the_cap():
 
 
 def test_a_period_1_case_stays_period_1():
-    rec = ff.evaluate(ff.Design.from_paper())
+    rec = ff.evaluate(first_round(ff.Design.from_paper()))
     assert rec["panel_orbit"] == "period-1" and rec["panel_period_multiple"] == 1 and rec["panel_converged"]
 
 
 def test_a_fixed_number_of_cycles_is_unchecked():
-    rec = ff.evaluate(_with(ff.Design.from_paper(), n_cycles=8))
+    rec = ff.evaluate(_with(first_round(ff.Design.from_paper()), n_cycles=8))
     assert rec["panel_orbit"] == "unchecked" and not rec["panel_converged"]
 
 
@@ -61,7 +64,7 @@ def test_a_chaotic_motion_is_classified_and_its_peaks_do_not_grow_with_the_windo
 
     spec = PanelSpec(thickness_m=0.006, slack_m=0.005, n_elements=60)
     motion = HarmonicEndMotion(13.0, 0.0, 0.0, 0.012, 0.0)  # 12 mm relative amplitude in x
-    res = simulate_panel(spec, motion, SolverSettings(max_cycles=60, window_periods=192))
+    res = simulate_panel(spec, motion, SolverSettings(formulation="explicit", max_cycles=60, window_periods=192))
     w = res.info["window"]
     assert res.orbit == res.summary["orbit"] == "chaotic" and not res.converged and w["twin_growth"] > 1e4
     half = window_summary(w["per_period"][:96], w["per_period_acceleration_g"][:94], w["percentile"])

@@ -2,6 +2,7 @@
 model): convergence, outputs, mesh convergence, cycle logic, determinism, sampled motions, and the
 validation contract."""
 
+import functools
 import math
 
 import numpy as np
@@ -20,6 +21,11 @@ from flipflow_opt.panel import (
     stable_step,
     static_equilibrium,
 )
+
+#: this module's tests run on the first round's 60-element mesh unless they set one (the library's default, 320
+#: elements, is the mesh-converged one: docs/panel.md, "Mesh study")
+PanelSpec = functools.partial(PanelSpec, n_elements=60)
+
 
 G = 9.80665
 FREQ = 13.0
@@ -178,7 +184,7 @@ def test_forced_step_above_limit_is_a_parameter_error(motion):
     xs, ys, _, _ = static_equilibrium(spec)
     dt = 2.0 * stable_step(spec, xs, ys)
     with pytest.raises(ParameterError) as exc:
-        simulate_panel(spec, motion, SolverSettings(dt_s=dt))
+        simulate_panel(spec, motion, SolverSettings(formulation="explicit", dt_s=dt))
     assert exc.value.field == "dt_s" and str(exc.value).startswith("dt_s")
 
 
@@ -207,3 +213,4 @@ def test_non_periodic_sampled_motion_runs_once_without_ramp():
     assert res.ok and res.cycles == 1 and res.converged is False
     assert res.info["recorded_duration_s"] == pytest.approx(0.2, rel=1e-12)
     assert res.summary["max_displacement_m"] > 1e-4  # the ends really moved the strip (no ramp to zero)
+

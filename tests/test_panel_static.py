@@ -2,6 +2,7 @@
 the exact circular arc of a membrane under follower pressure, statics of the half strip, and the
 unloaded straight states."""
 
+import functools
 import math
 
 import numpy as np
@@ -10,6 +11,10 @@ from scipy.optimize import brentq
 
 from flipflow_opt.panel import PanelSpec, static_equilibrium
 from flipflow_opt.panel.result import surface_stresses
+
+#: this module's tests run on the first round's 60-element mesh unless they set one (the library's default, 320
+#: elements, is the mesh-converged one: docs/panel.md, "Mesh study")
+PanelSpec = functools.partial(PanelSpec, n_elements=60)
 
 SPAN = 0.30
 

@@ -93,3 +93,23 @@ def test_small_panel_study_runs(tmp_path):
     assert list(sweep["xi_x"]) == [0.05, 0.1] and (sweep["status"] == "ok").all()
     nodes = pd.read_csv(out / "calibrated_nodes.csv")
     assert len(nodes) == 17
+
+
+def test_without_calibration_the_report_sets_the_paper_beside_the_model(tmp_path, flipflow):
+    """``[calibration] enabled = false`` (the shipped study's setting): no fit, and the report's table of the
+    paper's figures holds the model's values at the configured design and their relative errors, computed
+    from the point's own record."""
+    cfg = tmp_path / "nofit.toml"
+    cfg.write_text(SMALL.replace('name = "small_panel"', 'name = "nofit"')
+                   .replace("[calibration]\n", "[calibration]\nenabled = false\n"))
+    assert flipflow("run", cfg, "--results-dir", tmp_path / "results", "--quiet", cwd=tmp_path).returncode == 0
+    out = tmp_path / "results" / "nofit"
+    assert not (out / "calibration.csv").exists()
+    rec = pd.read_csv(out / "calibrated_metrics.csv").iloc[0]
+    report = (out / "report.md").read_text()
+    section = report.split("## The paper's figures at this design", 1)[1].split("\n## ", 1)[0]
+    for kind, name, paper in (("target (not fitted in this run)", "panel_max_acceleration_g", 48.4),
+                              ("target (not fitted in this run)", "panel_mid_stress_pa", 102500.0),
+                              ("held out", "panel_max_velocity_m_s", 2.194)):
+        row = next(ln for ln in section.splitlines() if f"| {name} |" in ln)
+        assert kind in row and f"{100 * (rec[name] / paper - 1):+.1f} %" in row, row

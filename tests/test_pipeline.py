@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+from _discretisation import first_round, with_discretisation
 
 import flipflow_opt.pipeline.evaluation as ev
 from flipflow_opt._validation import ParameterError
@@ -178,10 +179,12 @@ def test_top_level_names():
 
 
 def test_from_paper_reproduces_the_fitted_panel_figures():
-    """Design.from_paper() carries the panel study's calibration: its fitted acceleration and
-    mid-span stress are within 5 % of the paper's 48.4 g and 102.5 kPa (the 26.32 mm is not reached:
-    the study reports −25 %)."""
-    rec = evaluate(Design.from_paper())
+    """Design.from_paper() carries the panel study's calibration: on the discretisation it was fitted on (the
+    first round's 60 elements, explicit) its fitted acceleration and mid-span stress are within 5 % of the
+    paper's 48.4 g and 102.5 kPa (the 26.32 mm is not reached: the study reports −25 %). On the mesh-converged
+    default the same design gives 27 % less acceleration (docs/panel.md); the recalibration is the coupled
+    deck's."""
+    rec = evaluate(first_round(Design.from_paper()))
     assert rec["panel_converged"]
     assert rec["panel_max_acceleration_g"] == pytest.approx(48.4, rel=0.05)
     assert rec["panel_mid_stress_pa"] == pytest.approx(102.5e3, rel=0.05)
@@ -209,7 +212,7 @@ def test_startup_displacement_covers_the_passage_up_to_the_anti_resonance():
     from flipflow_opt.body import LinearRamp, simulate_sweep
 
     d = Design.from_paper()
-    rec = evaluate(d)
+    rec = evaluate(with_discretisation(d, 20))  # the start-up metric is the body's: a cheap panel
     ramp = d.operating_hz / d.startup.ramp_rate_hz_s
     df = simulate_sweep(d.body, d.exciter, LinearRamp(0.0, d.operating_hz, ramp), duration_s=ramp + 1.0)
     f_anti = math.sqrt(d.body.k2x / d.body.m2) / (2 * math.pi)

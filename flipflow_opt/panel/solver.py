@@ -48,11 +48,11 @@ class SolverSettings:
     Parameters
     ----------
     formulation : {"explicit", "imex"}
-        Time integration: ``"explicit"``, the central difference of the whole force (the first round's,
-        kept as the verification reference: its stable step falls as h² with Kelvin–Voigt damping and
-        bending); ``"imex"``, the same step with the viscosity and the bending stiffness linearly implicit
-        (:mod:`flipflow_opt.panel.implicit`: a banded solve per step; the step follows the membrane's
-        wave speed, ∝ h).
+        Time integration: ``"imex"`` (the default), the central difference with the viscosity and the
+        bending stiffness linearly implicit (:mod:`flipflow_opt.panel.implicit`: a banded solve per step;
+        the step follows the membrane's wave speed, ∝ h); ``"explicit"``, the central difference of the
+        whole force (the first round's, kept as the verification reference and benchmark baseline: its
+        stable step falls as h² with Kelvin–Voigt damping and bending).
     imex_lag_tol : float
         The IMEX matrix's factor is kept from step to step until an element has turned by more than this
         [rad] or changed its length by more than this (relative) since it was factored (1e-2; 0: every
@@ -99,7 +99,7 @@ class SolverSettings:
         A displacement from the static shape beyond this × span counts as diverged (5).
     """
 
-    formulation: str = "explicit"
+    formulation: str = "imex"
     imex_lag_tol: float = 1e-2
     dt_s: float | None = None
     allow_unstable: bool = False

@@ -105,7 +105,8 @@ class PanelSpec:
     slack_m : float
         Installed length change [m]: > 0 slack (reference longer than the span), < 0 pre-stretch (0.005).
     n_elements : int
-        Number of elements of the strip (60).
+        Number of elements of the strip (320: mesh-converged, every reported peak within 1.3 % of a run with
+        640 elements at every periodic design point of the studies; ``docs/panel.md``, "Mesh study").
     material : MooneyRivlin
         Table 1 polyurethane.
     pressure_pa : float
@@ -137,7 +138,7 @@ class PanelSpec:
     width_m: float = 0.84
     thickness_m: float = 0.006
     slack_m: float = 0.005
-    n_elements: int = 60
+    n_elements: int = 320
     material: MooneyRivlin = field(default_factory=MooneyRivlin)
     pressure_pa: float = 425.78
     gravity_m_s2: float = G0

@@ -20,11 +20,17 @@ History:
   peak acceleration is 139.65 g on its period-4 orbit (the first round: 111.7 g, unsettled). A run
   that reaches the cap is classified (``chaotic`` by a perturbed twin, else ``unsettled``) and reports the
   95th percentile of its per-period peaks over 96 more periods instead of its last two periods.
+* 3 — the mesh-converged panel by default: ``SolverSettings.formulation = "imex"`` (viscosity and bending
+  linearly implicit, the factor of its matrix lagged within a stability bound) and
+  ``PanelSpec.n_elements = 320`` (the first round's: explicit, 60 elements). At ``Design.from_paper()``
+  the filtered peak acceleration moves from 48.91 to 35.3 g, the edge stress from 736.5 to 810 kPa
+  (``docs/panel.md``, "Mesh study"). At the fingerprint design (20 elements as configured, 10 cycles) the
+  formulation alone moves the acceleration by +0.03 % (38.121 → 38.132 g) and the stresses by < 0.04 %.
 """
 
 from __future__ import annotations
 
-MODEL_VERSION = 2
+MODEL_VERSION = 3
 
 #: the version of a stored study that predates the ``model_version`` attribute
 UNVERSIONED = 1

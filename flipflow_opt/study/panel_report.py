@@ -83,6 +83,8 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
                       + ". These residuals are the honest distance between this strip model and the paper's FE model "
                       "with the stated frozen assumptions; `calibration_starts.csv` shows the cost at every start (the "
                       "response is rugged: snapping panels change their period multiple with their parameters).", ""]
+    else:
+        lines += _paper_figures_without_fit(cfg, point_rec)
     if m0e is not None:
         lines += [f"Eccentric moment of this steady condition {m0e:.4g} kg·m against {m0e_body:.4g} kg·m from the body "
                   f"study's Table 3 calibration: ratio {m0e / m0e_body:.2f}. Both cannot hold for one machine: either "
@@ -146,3 +148,20 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
 def _at(df, col, value, metric):
     sel = df[np.isclose(df[col].astype(float), value) & (df["status"] == "ok")]
     return float(sel[metric].iloc[0]) if len(sel) else None
+
+
+def _paper_figures_without_fit(cfg, point_rec) -> list[str]:
+    """The configured targets and held-out figures beside the model's, when the calibration is disabled."""
+    c = cfg.calibration
+    rows = []
+    for kind, group in (("target (not fitted in this run)", c.targets), ("held out", c.held_out)):
+        for name, paper in group.items():
+            model = point_rec.get(name)
+            rel = "" if model is None or not paper else f"{100 * (model / paper - 1):+.1f} %"
+            rows.append({"kind": kind, "name": name, "model": _fmt(model), "paper": _fmt(paper), "rel. error": rel})
+    return ["## The paper's figures at this design", "",
+            "Calibration disabled (`[calibration] enabled = false`): the configured design is used as is — with the "
+            "defaults, `Design.from_paper()`'s panel slack, thickness and eccentric moment "
+            "(`flipflow_opt/pipeline/calibrated.py`). "
+            "The figures below are the model's at that design against the paper's; none was fitted in this run.", "",
+            markdown_table(rows), ""]

@@ -48,6 +48,7 @@ import pandas as pd
 
 import flipflow_opt as ff
 from flipflow_opt.body import Exciter, LinearRamp, ScreenBody, analyse_sweep, simulate_sweep, steady_response
+from flipflow_opt.panel import PanelSpec
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.pipeline.calibrate import PAPER_PANEL_HELD_OUT, PAPER_PANEL_TARGETS
 from flipflow_opt.pipeline.evaluation import evaluate_with_panel
@@ -67,7 +68,7 @@ if SMALL:  # small settings (labelled in every printout below)
     XI_VALUES = [0.03, 0.06, 0.09, 0.12, 0.15, 0.20]
     Z_VALUES = [10.0, 13.0, 16.0, 19.0, 22.0, 25.0]
 else:      # the panel and regressions studies' settings
-    PANEL_ELEMENTS, PANEL_CYCLES = 60, None
+    PANEL_ELEMENTS, PANEL_CYCLES = PanelSpec().n_elements, None  # the mesh-converged default
     XI_VALUES = [0.03, 0.05, 0.07, 0.09, 0.11, 0.13, 0.15, 0.17, 0.20]
     Z_VALUES = [10.0, 12.0, 14.0, 16.0, 18.0, 20.0, 22.0, 25.0]
 LABEL = "SMALL settings" if SMALL else "full size"
@@ -284,6 +285,6 @@ print(f"SUMMARY first_resonance_hz={first:.4f} paper_hz={first_paper:.4f} err_pc
 # flipflow run studies/tang2020_regressions.toml   # results/tang2020_regressions/: fits, sensitivity, DOE + GP + Sobol
 # ```
 #
-# Set `SMALL = False` here to run the panel and sweeps at the studies' settings (60 elements to
-# periodic steady state, the paper's 9 ξ and 8 z values; about half a minute on two cores) — but the
+# Set `SMALL = False` here to run the panel and sweeps at the studies' settings (the mesh-converged 320
+# elements to periodic steady state, the paper's 9 ξ and 8 z values; a few minutes on two cores) — but the
 # reproduction's numbers are the studies' reports: `docs/body.md` and `docs/pipeline.md` summarise them.

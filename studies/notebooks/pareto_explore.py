@@ -230,8 +230,8 @@ for m, d in objectives:
     print(f"  {m} = {knee[m]:.5g} ({d})")
 
 # %% [markdown]
-# The knee's design, re-evaluated on the **full-size** model of `studies/pareto.toml` (60 elements run
-# to periodic steady state; about a second): the small model's numbers are only indicative, which is
+# The knee's design, re-evaluated on the **full-size** model of `studies/pareto.toml` (the mesh-converged
+# 320 elements run to periodic steady state; several seconds): the small model's numbers are only indicative, which is
 # why the study's figures come from `flipflow run studies/pareto.toml`.
 
 # %%
