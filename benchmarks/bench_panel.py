@@ -95,7 +95,7 @@ def main(argv=None) -> int:
 
     print(f"numba {numba.__version__}")
     spec = PanelSpec(n_elements=args.elements)
-    settings = SolverSettings(n_cycles=args.cycles)
+    settings = SolverSettings(formulation="explicit", n_cycles=args.cycles)  # the numpy baseline's scheme
     motion = end_motion()
     nn = spec.n_elements + 1
     print(f"\npanel: PanelSpec() defaults, {spec.n_elements} elements ({nn} nodes), {args.cycles} cycles at "

@@ -53,7 +53,7 @@ def wrap_numpy(a):
 def forces_numpy(x, y, vx, vy, prm, want_dt):
     """Nodal forces ``(fx, fy)``, stable step (or 0) and min element length (``kernel.forces``)."""
     n = x.size - 1
-    l0, mass, D, tau, ccar, c10, c01, state, t, E0, p, gx, gy, phiL, phiR, kL, kR = prm
+    l0, mass, D, tau, ccar, c10, c01, state, t, E0, p, gx, gy, phiL, phiR, kL, kR = prm[:17]
     cm = ccar * mass
     sfr = np.arange(n + 1) / n
     # self-weight and carrier damping relative to the straight line between the ends

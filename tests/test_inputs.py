@@ -27,6 +27,8 @@ def test_model_confidence_names_mesh_orbit_coupling_and_machine():
     lines = model_confidence({"panel_n_elements": 60, "panel_orbit": "period-2"})
     text = "\n".join(lines)
     assert "60 elements" in text and "29 %" in text and "period-2" in text and "one-way" in text and "3.75" in text
+    assert "mesh-converged default" in "\n".join(model_confidence({"panel_n_elements": 320}))
+    assert "not the mesh-converged default" in "\n".join(model_confidence({"panel_n_elements": 20}))
 
 
 def test_report_and_best_json_carry_the_inputs(tmp_path, flipflow):

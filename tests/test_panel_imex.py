@@ -301,41 +301,46 @@ def test_lagged_factor_is_exact_at_tolerance_zero_and_kept_while_the_geometry_ho
 
 def _two_dof_radius(S, eps, soft):
     """Spectral radius of the IMEX step (dt = m = 1) for a stiff spring S along x whose implicit matrix lags
-    by a turn ``eps``, and an explicit soft spring ``soft`` along y (central difference, no matrix)."""
+    by a turn ``eps`` (inflated by 1 + 3·eps, as the solver does), and an explicit soft spring ``soft`` along y
+    (central difference, no matrix)."""
     g, gl = np.array([1.0, 0.0]), np.array([math.cos(eps), math.sin(eps)])
     k = S * np.outer(g, g) + soft * np.diag([0.0, 1.0])
-    ak = np.linalg.solve(np.eye(2) + S / 4 * np.outer(gl, gl), k)
+    ak = np.linalg.solve(np.eye(2) + (1 + 3 * eps) * S / 4 * np.outer(gl, gl), k)
     step = np.block([[np.eye(2), -ak], [np.eye(2), np.eye(2) - ak]])  # (v, x) -> (v - A⁻¹Kx, x + v_new)
     return max(abs(np.linalg.eigvals(step)))
 
 
 @pytest.mark.parametrize("S", [10.0, 150.0, 1e4])
-def test_the_lag_bound_is_a_quarter_of_the_two_dof_stability_limit(S):
-    """The analysis behind ``implicit.lag_tolerance``: with the soft spring at (ω·dt)² = 3 (above the
-    solver's 0.9 × 0.95 of its limit, 2.92), the step is stable at ``eps = 0.5/S`` and unstable at
-    ``eps = 2.5/S``; the stable limit of ``eps·S`` lies between 2 and 2.5 whatever S (a first-order leak:
-    ``eps ∝ 1/S``, not ``1/√S``)."""
-    assert _two_dof_radius(S, 0.5 / S, soft=3.0) <= 1.0 + 1e-9
-    assert _two_dof_radius(S, 2.5 / S, soft=3.0) > 1.0 + 1e-6
-    assert _two_dof_radius(S, 0.0, soft=3.0) <= 1.0 + 1e-9
+def test_the_lag_bound_is_within_the_two_dof_stability_limit(S):
+    """The analysis behind ``implicit.lag_tolerance``: with the soft spring at (ω·dt)² = 4·0.9² (the largest the
+    solver's safety of 0.9 admits), the step is stable at ``eps = 0.5/S`` and unstable at ``eps = 4/S``: the
+    limit of ``eps·S`` does not grow with S (a first-order leak: ``eps ∝ 1/S``, not ``1/√S``)."""
+    soft = 4 * 0.9**2
+    assert _two_dof_radius(S, 0.5 / S, soft) <= 1.0 + 1e-9
+    assert _two_dof_radius(S, 4.0 / S, soft) > 1.0 + 1e-6
+    assert _two_dof_radius(S, 0.0, soft) <= 1.0 + 1e-9
 
 
-def test_lag_tolerance_is_half_over_the_stiff_part():
-    """``eps·S = 1/2`` for the leaked stiff part S = (ω_b·dt)² + 2·c_v·dt/m, on meshes from 60 to 960 elements
-    at their IMEX stable step; the bound falls with the mesh."""
-    eps = []
-    for n in (60, 240, 960):
-        spec = PanelSpec(n_elements=n)
-        x, y, _, _ = static_equilibrium(spec)
-        prm = kernel_parameters(spec, "imex")
-        dt = 0.9 * stable_step(spec, x, y, formulation="imex")
-        l0, mass = prm[0], prm[1]
-        e = implicit.lag_tolerance(prm, dt, l0 * 0.9, 1.0)
-        s = 16 * max(prm[2] / l0, prm[15], prm[16]) / (mass * (0.9 * l0) ** 2) * dt**2 + 2 * 4 * prm[8] * prm[9] * prm[
-            3] / l0 * dt / mass
-        assert e * s == pytest.approx(0.5, rel=1e-9)
-        eps.append(e)
-    assert eps[0] > eps[1] > eps[2]
+@pytest.mark.parametrize("thickness_m, n", [(0.0025, 60), (0.0025, 320), (0.010, 60), (0.010, 320)])
+def test_lag_tolerance_bounds_the_implicit_part_of_the_matrix(thickness_m, n):
+    """The S of ``lag_tolerance`` (``eps = 0.5/S``) is at least ``4·λ_max(M⁻¹(A − M))`` of the assembled matrix's
+    implicit part (bending stiffness and viscosity, membrane viscosity; the carrier damping is not lagged
+    against), by a dense eigenvalue solve, at the solver's step, for thin and thick panels."""
+    spec = PanelSpec(thickness_m=thickness_m, n_elements=n)
+    x, y, _, _ = static_equilibrium(spec)
+    prm = kernel_parameters(spec, "imex")
+    dt = 0.8 * 0.9 * stable_step(spec, x, y, formulation="imex")
+    n1 = x.size
+    blk = np.zeros((n1, implicit.NBLK))
+    implicit.assemble(x, y, prm, dt, blk, np.zeros(n1 - 1), np.zeros(n1 - 1))
+    a = implicit.dense_matrix(blk)
+    mass = prm[1]
+    inner = np.arange(2, 2 * n1 - 2)
+    part = a[np.ix_(inner, inner)] - (mass + 0.5 * dt * prm[4] * mass) * np.eye(inner.size)
+    s_true = 4.0 * np.linalg.eigvalsh(part).max() / mass
+    s_code = 0.5 / implicit.lag_tolerance(prm, dt, np.hypot(np.diff(x), np.diff(y)).min(), 1.0)
+    assert s_true > 1.0 and s_code >= s_true, (s_code, s_true)
+    assert s_code < 8 * s_true  # a bound, not a blanket
 
 
 def test_lagged_factor_is_stable_on_a_fine_mesh_of_a_thick_panel():

@@ -261,13 +261,16 @@ def implicit_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, q
 def lag_tolerance(prm, dt, lmin, tol):
     """Largest turn or relative stretch of an element [rad, –] the factor may lag by at step ``dt``.
 
-    A turn ε of the stiff implicit part's direction (bending ``ω_b² ≤ 16·k_max/(m·l²)``, Kelvin–Voigt
-    ``c_v = 4·t·E0·τ/l0`` per node, Gershgorin bounds) leaves a mismatch of first order, ``±ε·k``, to the
-    explicit step. Two degrees of freedom (a stiff spring along a direction the matrix lags by ε, a soft
-    explicit one across it at up to its own stable limit) stay stable while ``ε·S < 2`` with
-    ``S = (ω_b·dt)² + 2·c_v·dt/m`` (``tests/test_panel_imex.py`` computes that threshold); the tolerance is
-    ``min(tol, 0.5/S)``, a margin of 4. A stretch makes the stiff part stiffer (``k ∝ 1/l²``): the lagged
-    matrix's implicit part is inflated by ``1 + 3·ε`` so that it stays above the current one."""
+    ``S = 4·λ_max(M⁻¹·(A − M))`` is the size of the implicit part of the matrix ``A``, bounded with Gershgorin:
+    bending ``(ω_b·dt)²·(1 + 2τ/dt)`` (stiffness and viscosity, ``ω_b² ≤ 16·k_max/(m·l²)``) plus the membrane
+    viscosity ``2·c_v·dt/m`` (``c_v = 4·t·E0·τ/l0`` per node). A turn ε of its directions leaves a mismatch of
+    first order, ``±ε·S``, to the explicit step. Two degrees of freedom (a stiff spring along a direction the
+    matrix lags by ε, with the inflation below; a soft explicit spring across it at ``(ω·dt)² = 4·0.9²``, the
+    largest the solver's ``safety`` of 0.9 admits) are stable while ``ε·S`` stays below 2.8–3.2
+    (``tests/test_panel_imex.py`` computes that threshold); the tolerance is ``min(tol, 0.5/S)``. The solver
+    lags the factor only for its own steps with ``safety ≤ 0.9`` (a forced or closer step refactors every
+    step). A shortening makes the stiff part stiffer (``k ∝ 1/l²``): the lagged matrix's implicit part is
+    inflated by ``1 + 3·ε`` so that it stays above the current one."""
     l0, mass, D, tau = prm[0], prm[1], prm[2], prm[3]
     kmax = D / l0
     if prm[15] > kmax:
@@ -276,7 +279,7 @@ def lag_tolerance(prm, dt, lmin, tol):
         kmax = prm[16]
     wb2 = 16.0 * kmax / (mass * lmin * lmin)
     cv = 4.0 * prm[8] * prm[9] * tau / l0
-    s = wb2 * dt * dt + 2.0 * cv * dt / mass
+    s = wb2 * dt * (dt + 2.0 * tau) + 2.0 * cv * dt / mass
     cap = 0.5 / s if s > 0.0 else tol
     return tol if tol < cap else cap
 

@@ -218,7 +218,7 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
 def _turn(c, d):
     """``atan2(c, d)`` for ``c, d`` the sine and cosine of an angle (the cross and dot products of two unit
     vectors): ``2·atan(c/(1 + d))`` by its Taylor series to z²³ where ``|z| ≤ 0.2`` (|angle| ≤ 0.39 rad;
-    truncation below 2e-19 relative), else ``math.atan2``."""
+    truncation below 7e-19 relative), else ``math.atan2``."""
     if d > 0.0 and abs(c) <= 0.2 * (1.0 + d):
         z = c / (1.0 + d)
         z2 = z * z

@@ -56,8 +56,8 @@ class SolverSettings:
     imex_lag_tol : float
         The IMEX matrix's factor is kept from step to step until an element has turned by more than this
         [rad] or changed its length by more than this (relative) since it was factored (1e-2; 0: every
-        step; the stability bound of :func:`~flipflow_opt.panel.implicit.lag_tolerance` caps it). See
-        :mod:`flipflow_opt.panel.implicit`.
+        step; the stability bound of :func:`~flipflow_opt.panel.implicit.lag_tolerance` caps it). A forced
+        ``dt_s`` or a ``safety`` above 0.9 refactors on every step. See :mod:`flipflow_opt.panel.implicit`.
     dt_s : float, optional
         Forced time step [s]; rounded so that a period holds a whole number of steps. A step above the
         stable limit is an error unless ``allow_unstable`` (for tests).
@@ -328,7 +328,9 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
             settings = dataclasses.replace(settings, n_cycles=1, ramp_cycles=0.0)
         period = period_s if period_s is not None else float(pc_t[-1] - pc_t[0])
         check_positive("period_s", period)
-    prm = kernel_parameters(spec, settings.formulation, settings.imex_lag_tol)
+    # the factor lags only for the solver's own steps within 0.9 of the stable limit (implicit.lag_tolerance)
+    lag = settings.imex_lag_tol if settings.dt_s is None and settings.safety <= 0.9 else 0.0
+    prm = kernel_parameters(spec, settings.formulation, lag)
     xs, ys, res, static_steps = static_equilibrium(spec, settings)
     dtc0 = stable_step(spec, xs, ys, formulation=settings.formulation)
     if settings.dt_s is not None:
@@ -509,7 +511,7 @@ def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *
     if x.shape != (n + 1,) or y.shape != (n + 1,):
         raise ParameterError("x0", f"array of shape {x.shape}", f"shape ({n + 1},)")
     dtc0 = stable_step(spec, x, y, formulation=formulation)
-    prm = kernel_parameters(spec, formulation, imex_lag_tol)
+    prm = kernel_parameters(spec, formulation, imex_lag_tol if dt_s is None and safety <= 0.9 else 0.0)
     if dt_s is not None:
         check_positive("dt_s", dt_s)
         if dt_s > dtc0 and not allow_unstable:

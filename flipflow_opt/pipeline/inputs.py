@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 
+from flipflow_opt.panel.spec import PanelSpec
 from flipflow_opt.pipeline.design import Design, get_path
 
 CALIBRATED = ("calibrated on the paper's steady-condition panel figures (26.32 mm, 48.4 g, 102.5 kPa at ξ = 0.1, "
@@ -99,14 +100,22 @@ def input_provenance(design: Design, variables: dict | None = None, ties: dict |
     return rows
 
 
+#: the panel's default element count, the mesh-converged one (docs/panel.md, mesh study)
+_CONVERGED_ELEMENTS = PanelSpec.__dataclass_fields__["n_elements"].default
+
+
 def model_confidence(record: dict) -> list[str]:
     """What limits trust in a design's panel figures (a design review's "model confidence" block)."""
     n = record.get("panel_n_elements")
     return [
-        f"- Panel mesh: {n} elements" + (" (the default); at the calibrated point the filtered peak acceleration "
-                                         "falls 29 % from 60 to 480 elements and the edge stress rises 10 % "
-                                         "(docs/panel.md, mesh study): rank designs, do not read absolute figures."
-                                         if n == 60 else "."),
+        f"- Panel mesh: {n} elements" + (
+            " (the mesh-converged default: every reported peak within 2 % of twice the elements at the studies' "
+            "periodic design points, docs/panel.md, mesh study)." if n == _CONVERGED_ELEMENTS else
+            " (the first round's mesh; at the calibrated point the filtered peak acceleration falls 29 % from 60 to "
+            "480 elements and the edge stress rises 10 %, docs/panel.md, mesh study: rank designs, do not read "
+            "absolute figures)." if n == 60 else
+            f" (not the mesh-converged default of {_CONVERGED_ELEMENTS}: check its convergence, docs/panel.md, "
+            "mesh study)."),
         f"- Orbit at the optimum: {record.get('panel_orbit')}.",
         "- Coupling: one-way — the panels are driven by the frames' motion but do not load them (a two-way "
         "coupled deck is open work), so damping lowers the panel acceleration far more than in the paper.",

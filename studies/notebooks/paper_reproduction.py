@@ -191,8 +191,8 @@ rows = [{"metric": m, "role": role, "model": rec[m], "paper": v, "error_pct": 10
         for m, v in group.items()]
 panel_table = pd.DataFrame(rows)
 print(panel_table.to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-print("(full size, 60 elements settled: 48.9 g, 106.1 kPa mid-span, 19.6 mm, 2.228 m/s, 737 kPa edge; "
-      "docs/pipeline.md)")
+print("(full size, the mesh-converged 320 elements settled: 35.3 g, 91.1 kPa mid-span, 17.3 mm, 1.920 m/s, "
+      "810 kPa edge; docs/pipeline.md)")
 
 # %%
 fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))

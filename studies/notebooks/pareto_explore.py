@@ -27,8 +27,8 @@
 # > 20-element panel run for exactly 10 excitation cycles, without the settling check
 # > (`design.unconverged_infeasible = false`) — and a budget of 24 trials in populations of 8. This is
 # > what the tests execute (a few seconds). Its numbers are **not** the study's results: the
-# > full-size study is `flipflow run studies/pareto.toml --jobs 2` (60 elements run to periodic steady
-# > state, 160 trials), whose `results/pareto/pareto_front.png` and `report.md` are the figures to
+# > full-size study is `flipflow run studies/pareto.toml --jobs 2` (the mesh-converged 320 elements run to
+# > periodic steady state, 160 trials), whose `results/pareto/pareto_front.png` and `report.md` are the figures to
 # > quote (see `docs/optimise.md` and `docs/notebooks.md`).
 
 # %% tags=["parameters"]
