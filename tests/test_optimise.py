@@ -146,7 +146,9 @@ def test_kill_minus_9_then_rerun_gives_exactly_the_budget(tmp_path):
     assert counted == 30
     assert df["trial"].is_unique
     assert (df.loc[stale, "state"] == "FAIL").all()
-    assert all("has exited" in r for r in reason[stale])  # its process is provably gone
+    # its process is provably gone: it had claimed the trial and has exited, or the kill landed between the
+    # ask and the owner's record inside the same lock (no owner) — never a heartbeat timeout
+    assert all("has exited" in r or "no owner recorded" in r for r in reason[stale]), list(reason[stale])
     done = df[df["state"] == "COMPLETE"]  # the resume took a seed of its own: no design evaluated twice
     assert len(set(zip(done["param_k2x"], done["param_operating_hz"]))) == len(done)
 
