@@ -119,16 +119,8 @@ def test_solve_matches_a_dense_solve():
     dt = 3e-5
     assert implicit.implicit_velocity_change(x, y, fx, fy, prm, dt, dve_x, dve_y, blk, np.zeros(n - 1),
                                              np.zeros(n - 1), dvx, dvy)
-    implicit.assemble(x, y, prm, dt, blk, np.zeros(n - 1), np.zeros(n - 1))
-    a = implicit.dense_matrix(blk)
-    dv_end = np.zeros(2 * n)
-    dv_end[[0, 1, 2 * n - 2, 2 * n - 1]] = [dve_x[0], dve_y[0], dve_x[1], dve_y[1]]
-    s = np.arange(n) / (n - 1)
-    carrier = np.column_stack([dve_x[0] + (dve_x[1] - dve_x[0]) * s, dve_y[0] + (dve_y[1] - dve_y[0]) * s]).ravel()
-    b = dt * np.column_stack([fx, fy]).ravel() + 0.5 * dt * prm[4] * prm[1] * carrier - a @ dv_end
-    inner = np.arange(2, 2 * n - 2)
-    ref = np.linalg.solve(a[np.ix_(inner, inner)], b[inner])
-    got = np.column_stack([dvx, dvy]).ravel()[inner]
+    ref = _exact(x, y, fx, fy, prm, dt)  # the dense solve (end velocity changes as above)
+    got = np.concatenate([dvx, dvy])
     assert np.max(np.abs(got - ref)) < 1e-10 * np.max(np.abs(ref))
 
 
@@ -253,7 +245,9 @@ def _lagged(x, y, fx, fy, prm, dt, geo, b, tol):
 
 
 def _exact(x, y, fx, fy, prm, dt, inflate=1.0):
-    """The dense solve of the (optionally inflated) matrix, as test_solve_matches_a_dense_solve."""
+    """Velocity changes ``[dvx, dvy]`` (ends 0) by a dense solve of the (optionally inflated) matrix with the end
+    velocity changes (1e-3, −2e-3) in x and (5e-4, 3e-4) in y: the prescribed ends' columns and the carrier
+    damping's known part on the right-hand side."""
     n = x.size
     blk = np.zeros((n, implicit.NBLK))
     implicit.assemble(x, y, prm, dt, blk, np.zeros(n - 1), np.zeros(n - 1), inflate)
