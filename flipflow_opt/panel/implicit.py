@@ -34,8 +34,9 @@ import numpy as np
 
 from flipflow_opt.panel._jit import njit
 
-#: entries per node of the block storage: A_ii (a, b, c), A_i,i−1 (4), A_i,i−2 (4)
-NBLK = 11
+#: entries per node of the block storage: A_ii (a, b, c), A_i,i−1 (4), A_i,i−2 (4); after the factor, the
+#: substitution's coefficients G1, G2, H1, H2 (4 each, :func:`substitution_coefficients`)
+NBLK = 27
 
 
 @njit
@@ -158,36 +159,71 @@ def block_cholesky_factor(blk, lo, hi):
         blk[i, 2] = 1.0 / math.sqrt(s)
         blk[i, 3], blk[i, 4], blk[i, 5], blk[i, 6] = b00, b01, b10, b11
         blk[i, 7], blk[i, 8], blk[i, 9], blk[i, 10] = a00, a01, a10, a11
+    substitution_coefficients(blk, lo, hi)
     return True
 
 
 @njit
+def substitution_coefficients(blk, lo, hi):
+    """The factor's blocks premultiplied by the inverse diagonal blocks, into ``blk[:, 11:27]``:
+    ``G1_i = L_i⁻¹·L_i,i−1``, ``G2_i = L_i⁻¹·L_i,i−2`` (forward sweep), ``H1_i = L_i⁻ᵀ·L_i+1,iᵀ``,
+    ``H2_i = L_i⁻ᵀ·L_i+2,iᵀ`` (backward sweep), row-major 2 × 2; 0 where the band leaves ``lo … hi − 1``.
+
+    With them each sweep of :func:`block_cholesky_substitute` is ``w_i = L_i⁻¹·r_i − G1_i·w_i−1 − G2_i·w_i−2``:
+    the chain from one node to the next is one 2 × 2 product instead of a product and a triangular solve."""
+    for i in range(lo, hi):
+        ip, q, ir = blk[i, 0], blk[i, 1], blk[i, 2]
+        for o, src, ok in ((11, 3, i - 1 >= lo), (15, 7, i - 2 >= lo)):
+            # L_i⁻¹·F for F = [[f00, f01], [f10, f11]]: row 0 / p, (row 1 − q·row 0 / p) / r
+            f00, f01, f10, f11 = (blk[i, src], blk[i, src + 1], blk[i, src + 2], blk[i, src + 3]) if ok else (
+                0.0, 0.0, 0.0, 0.0)
+            g00 = f00 * ip
+            g01 = f01 * ip
+            blk[i, o], blk[i, o + 1] = g00, g01
+            blk[i, o + 2], blk[i, o + 3] = (f10 - q * g00) * ir, (f11 - q * g01) * ir
+        for o, d, src in ((19, 1, 3), (23, 2, 7)):
+            # L_i⁻ᵀ·Fᵀ for F = L_i+d,i: Lᵀ = [[p, q], [0, r]], per column (a, b): y = b / r, x = (a − q·y) / p
+            ok = i + d < hi
+            f00, f01, f10, f11 = (blk[i + d, src], blk[i + d, src + 1], blk[i + d, src + 2], blk[i + d, src + 3]) \
+                if ok else (0.0, 0.0, 0.0, 0.0)
+            y0 = f01 * ir  # column 0 of Fᵀ is (f00, f01)
+            y1 = f11 * ir  # column 1 is (f10, f11)
+            blk[i, o], blk[i, o + 1] = (f00 - q * y0) * ip, (f10 - q * y1) * ip
+            blk[i, o + 2], blk[i, o + 3] = y0, y1
+
+
+@njit
 def block_cholesky_substitute(blk, lo, hi, rx, ry):
-    """Solve ``L·Lᵀ·z = r`` with the factor of :func:`block_cholesky_factor`, in place of ``rx, ry``."""
-    for i in range(lo, hi):  # L·w = r
-        u = rx[i]
-        v = ry[i]
-        if i - 1 >= lo:
-            u -= blk[i, 3] * rx[i - 1] + blk[i, 4] * ry[i - 1]
-            v -= blk[i, 5] * rx[i - 1] + blk[i, 6] * ry[i - 1]
-        if i - 2 >= lo:
-            u -= blk[i, 7] * rx[i - 2] + blk[i, 8] * ry[i - 2]
-            v -= blk[i, 9] * rx[i - 2] + blk[i, 10] * ry[i - 2]
-        u *= blk[i, 0]
+    """Solve ``L·Lᵀ·z = r`` with the factor of :func:`block_cholesky_factor`, in place of ``rx, ry``.
+
+    Each sweep first applies the inverse diagonal blocks to all nodes (a loop that vectorises), then runs the
+    recurrence of :func:`substitution_coefficients`, its first two rows peeled off."""
+    for i in range(lo, hi):  # g = L_i⁻¹·r_i
+        u = rx[i] * blk[i, 0]
         rx[i] = u
-        ry[i] = (v - blk[i, 1] * u) * blk[i, 2]
-    for i in range(hi - 1, lo - 1, -1):  # Lᵀ·z = w
-        u = rx[i]
-        v = ry[i]
-        if i + 1 < hi:
-            u -= blk[i + 1, 3] * rx[i + 1] + blk[i + 1, 5] * ry[i + 1]
-            v -= blk[i + 1, 4] * rx[i + 1] + blk[i + 1, 6] * ry[i + 1]
-        if i + 2 < hi:
-            u -= blk[i + 2, 7] * rx[i + 2] + blk[i + 2, 9] * ry[i + 2]
-            v -= blk[i + 2, 8] * rx[i + 2] + blk[i + 2, 10] * ry[i + 2]
-        v *= blk[i, 2]
+        ry[i] = (ry[i] - blk[i, 1] * u) * blk[i, 2]
+    if hi - lo > 1:
+        i = lo + 1
+        rx[i] -= blk[i, 11] * rx[i - 1] + blk[i, 12] * ry[i - 1]
+        ry[i] -= blk[i, 13] * rx[i - 1] + blk[i, 14] * ry[i - 1]
+    for i in range(lo + 2, hi):  # w_i = g_i − G2_i·w_i−2 − G1_i·w_i−1
+        u = rx[i] - (blk[i, 15] * rx[i - 2] + blk[i, 16] * ry[i - 2])
+        v = ry[i] - (blk[i, 17] * rx[i - 2] + blk[i, 18] * ry[i - 2])
+        rx[i] = u - (blk[i, 11] * rx[i - 1] + blk[i, 12] * ry[i - 1])
+        ry[i] = v - (blk[i, 13] * rx[i - 1] + blk[i, 14] * ry[i - 1])
+    for i in range(lo, hi):  # h = L_i⁻ᵀ·w_i
+        v = ry[i] * blk[i, 2]
         ry[i] = v
-        rx[i] = (u - blk[i, 1] * v) * blk[i, 0]
+        rx[i] = (rx[i] - blk[i, 1] * v) * blk[i, 0]
+    if hi - lo > 1:
+        i = hi - 2
+        rx[i] -= blk[i, 19] * rx[i + 1] + blk[i, 20] * ry[i + 1]
+        ry[i] -= blk[i, 21] * rx[i + 1] + blk[i, 22] * ry[i + 1]
+    for i in range(hi - 3, lo - 1, -1):  # z_i = h_i − H2_i·z_i+2 − H1_i·z_i+1
+        u = rx[i] - (blk[i, 23] * rx[i + 2] + blk[i, 24] * ry[i + 2])
+        v = ry[i] - (blk[i, 25] * rx[i + 2] + blk[i, 26] * ry[i + 2])
+        rx[i] = u - (blk[i, 19] * rx[i + 1] + blk[i, 20] * ry[i + 1])
+        ry[i] = v - (blk[i, 21] * rx[i + 1] + blk[i, 22] * ry[i + 1])
 
 
 @njit
@@ -299,13 +335,12 @@ def lagged_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, qy,
     redo = tol <= 0.0 or ref[3, 0] != dt
     if not redo:
         eps = ref[3, 2]
+        beyond = 0  # a flag, not an early exit: the loop vectorises
         for e in range(n):
-            ex, ey, le = geo[0, e], geo[1, e], geo[2, e]
-            cr = ref[0, e] * ey - ref[1, e] * ex
-            dl = le / ref[2, e] - 1.0
-            if abs(cr) > eps or abs(dl) > eps or cr != cr:
-                redo = True
-                break
+            cr = ref[0, e] * geo[1, e] - ref[1, e] * geo[0, e]
+            dl = geo[2, e] / ref[2, e] - 1.0
+            beyond |= (abs(cr) > eps) | (abs(dl) > eps) | (cr != cr)
+        redo = beyond != 0
     if redo:
         eps = 0.0
         if tol > 0.0:

@@ -214,100 +214,168 @@ def forces(x, y, vx, vy, fx, fy, prm, want_dt, work):
     return (2.0 / w) * (math.sqrt(1.0 + zeta * zeta) - zeta), lmin
 
 
+#: Taylor coefficients ``(−1)^k/(2k + 1)`` of ``atan(z)/z`` in ``z²``, k = 0..11
+_T0, _T1, _T2, _T3, _T4, _T5, _T6, _T7, _T8, _T9, _T10, _T11 = [(-1.0) ** k / (2 * k + 1) for k in range(12)]
+
+
+@njit
+def _atan_series(z):
+    """``atan(z)`` by its Taylor series to z²³ (truncation below 7e-19 relative for ``|z| ≤ 0.2``), unrolled
+    so that a loop calling it vectorises."""
+    w = z * z
+    q = _T10 + w * _T11
+    q = _T9 + w * q
+    q = _T8 + w * q
+    q = _T7 + w * q
+    q = _T6 + w * q
+    q = _T5 + w * q
+    q = _T4 + w * q
+    q = _T3 + w * q
+    q = _T2 + w * q
+    q = _T1 + w * q
+    return z * (_T0 + w * q)
+
+
+@njit
+def _in_series_range(c, d):
+    """Whether :func:`_turn` of ``(c, d)`` uses the series (``|atan2(c, d)| ≤ 0.39`` rad)."""
+    return d > 0.0 and abs(c) <= 0.2 * (1.0 + d)
+
+
 @njit
 def _turn(c, d):
     """``atan2(c, d)`` for ``c, d`` the sine and cosine of an angle (the cross and dot products of two unit
-    vectors): ``2·atan(c/(1 + d))`` by its Taylor series to z²³ where ``|z| ≤ 0.2`` (|angle| ≤ 0.39 rad;
-    truncation below 7e-19 relative), else ``math.atan2``."""
-    if d > 0.0 and abs(c) <= 0.2 * (1.0 + d):
-        z = c / (1.0 + d)
-        z2 = z * z
-        p = 1.0 / 23.0
-        for k in range(21, 0, -2):
-            p = 1.0 / k - z2 * p
-        return 2.0 * z * p
+    vectors): ``2·atan(c/(1 + d))`` by :func:`_atan_series` where ``|c/(1 + d)| ≤ 0.2`` (|angle| ≤ 0.39 rad),
+    else ``math.atan2``."""
+    if _in_series_range(c, d):
+        return 2.0 * _atan_series(c / (1.0 + d))
     return math.atan2(c, d)
 
 
-#: rows of :func:`imex_forces`'s geometry buffer: element direction (ex, ey), length, turning rate, moment,
-#: membrane bound
-GEO_ROWS = 6
+#: rows of :func:`imex_forces`'s geometry buffer: element direction (ex, ey), length (rows 0–2), turning
+#: rate, moment, membrane bound, element force (x, y), inverse length
+GEO_ROWS = 9
 
 
 @njit
-def imex_forces(x, y, vx, vy, fx, fy, prm, geo):
-    """The forces of :func:`forces` (the same model, all nodes, into ``fx, fy``) in one pass for the IMEX
-    step; returns ``(membrane stable step 2/ω_max, min element length)``.
-
-    ``geo`` (shape ``(GEO_ROWS, n + 1)``) receives per element the direction ``ex, ey`` and length (rows 0–2,
-    for :func:`flipflow_opt.panel.implicit.lagged_velocity_change`). The turning angles are
-    ``atan2(e_{j−1} × e_j, e_{j−1}·e_j)`` (:func:`_turn`), equal to :func:`forces`' wrapped difference of
-    element angles."""
+def _membrane(x, y, vx, vy, prm, geo, mooney_rivlin):
+    """Per element of :func:`imex_forces`: direction, length, inverse length, turning rate, membrane bound and
+    the membrane force ``N·e`` (rows 6–7 of ``geo``). One loop per material law, free of calls and branches
+    on the law, so that it vectorises."""
     n = x.size - 1
-    l0, mass, D, tau, ccar = prm[0], prm[1], prm[2], prm[3], prm[4]
-    c10, c01, state, t, E0 = prm[5], prm[6], int(prm[7]), prm[8], prm[9]
-    p, gx, gy, phiL, phiR = prm[10], prm[11], prm[12], prm[13], prm[14]
-    cm = ccar * mass
-    inv_n = 1.0 / n
-    for i in range(n + 1):
-        sfr = i * inv_n
-        vcx = vx[0] + (vx[n] - vx[0]) * sfr
-        vcy = vy[0] + (vy[n] - vy[0]) * sfr
-        fx[i] = mass * gx - cm * (vx[i] - vcx)
-        fy[i] = mass * gy - cm * (vy[i] - vcy)
-    gex = geo[0]
-    gey = geo[1]
-    gl = geo[2]
-    phid = geo[3]
-    mom = geo[4]
-    bm = geo[5]
-    lmin = 1e300
+    l0, tau, c10, c01, t, E0 = prm[0], prm[3], prm[5], prm[6], prm[8], prm[9]
     kvis = t * E0 * tau / l0
+    il0 = 1.0 / l0
+    k = 2.0 * (c10 + c01)
     for e in range(n):
         dx = x[e + 1] - x[e]
         dy = y[e + 1] - y[e]
         le = math.sqrt(dx * dx + dy * dy)
-        if le < lmin:
-            lmin = le
         il = 1.0 / le
         ex = dx * il
         ey = dy * il
-        gex[e] = ex
-        gey[e] = ey
-        gl[e] = le
+        geo[0, e] = ex
+        geo[1, e] = ey
+        geo[2, e] = le
+        geo[8, e] = il
         dvx = vx[e + 1] - vx[e]
         dvy = vy[e + 1] - vy[e]
-        ps, tang = _stress(le / l0, c10, c01, state)
+        lam = le * il0
+        if mooney_rivlin:  # loop-invariant: hoisted out of the loop by the compiler
+            i1 = 1.0 / lam
+            i3 = i1 * i1 * i1
+            ps = 2.0 * c10 * (lam - i1 * i1) + 2.0 * c01 * (1.0 - i3)
+            tang = 2.0 * c10 * (1.0 + 2.0 * i3) + 6.0 * c01 * i3 * i1
+        else:  # neo-Hookean, as :func:`_stress`
+            i2 = 1.0 / (lam * lam)
+            ps = k * (lam - i2 / lam)
+            tang = k * (1.0 + 3.0 * i2 * i2)
         nf = t * ps + kvis * (dvx * ex + dvy * ey)
-        hx = 0.5 * p * dy
-        hy = -0.5 * p * dx
-        fx[e] += nf * ex + hx
-        fy[e] += nf * ey + hy
-        fx[e + 1] += hx - nf * ex
-        fy[e + 1] += hy - nf * ey
-        phid[e] = (ex * dvy - ey * dvx) * il
-        kax = tang * t / l0
+        geo[6, e] = nf * ex
+        geo[7, e] = nf * ey
+        geo[3, e] = (ex * dvy - ey * dvx) * il
+        kax = tang * t * il0
         kgeo = abs(t * ps) * il
-        bm[e] = kax if kax > kgeo else kgeo
-    if D > 0.0:
-        kin = D / l0
-        cl, sl = math.cos(phiL), math.sin(phiL)
-        mom[0] = prm[15] * (_turn(cl * gey[0] - sl * gex[0], cl * gex[0] + sl * gey[0]) + tau * phid[0])
+        geo[5, e] = kax if kax > kgeo else kgeo
+
+
+@njit
+def _bending(prm, geo):
+    """Moments ``M_j = k_j·(θ_j + τ·θ̇_j)`` at every node (row 4 of ``geo``) and their shear forces added to the
+    element forces (rows 6–7). The interior turning angles come from the series in a loop that vectorises;
+    the rare angles beyond its range are recomputed with ``math.atan2`` after it."""
+    n = geo.shape[1] - 1
+    l0, D, tau, phiL, phiR = prm[0], prm[2], prm[3], prm[13], prm[14]
+    kin = D / l0
+    beyond = 0
+    for j in range(1, n):
+        ax, ay, bx, by = geo[0, j - 1], geo[1, j - 1], geo[0, j], geo[1, j]
+        c = ax * by - ay * bx
+        d = ax * bx + ay * by
+        beyond |= not _in_series_range(c, d)
+        geo[4, j] = kin * (2.0 * _atan_series(c / (1.0 + d)) + tau * (geo[3, j] - geo[3, j - 1]))
+    if beyond:
         for j in range(1, n):
-            ax, ay, bx, by = gex[j - 1], gey[j - 1], gex[j], gey[j]
-            mom[j] = kin * (_turn(ax * by - ay * bx, ax * bx + ay * by) + tau * (phid[j] - phid[j - 1]))
-        cr, sr = math.cos(phiR), math.sin(phiR)
-        ax, ay = gex[n - 1], gey[n - 1]
-        mom[n] = prm[16] * (_turn(ax * sr - ay * cr, ax * cr + ay * sr) - tau * phid[n - 1])
-        for e in range(n):
-            g = (mom[e] - mom[e + 1]) / gl[e]
-            fx[e + 1] += g * gey[e]
-            fy[e + 1] -= g * gex[e]
-            fx[e] -= g * gey[e]
-            fy[e] += g * gex[e]
+            ax, ay, bx, by = geo[0, j - 1], geo[1, j - 1], geo[0, j], geo[1, j]
+            c = ax * by - ay * bx
+            d = ax * bx + ay * by
+            if not _in_series_range(c, d):
+                geo[4, j] = kin * (math.atan2(c, d) + tau * (geo[3, j] - geo[3, j - 1]))
+    cl, sl = math.cos(phiL), math.sin(phiL)
+    ex, ey = geo[0, 0], geo[1, 0]
+    geo[4, 0] = prm[15] * (_turn(cl * ey - sl * ex, cl * ex + sl * ey) + tau * geo[3, 0])
+    cr, sr = math.cos(phiR), math.sin(phiR)
+    ex, ey = geo[0, n - 1], geo[1, n - 1]
+    geo[4, n] = prm[16] * (_turn(ex * sr - ey * cr, ex * cr + ey * sr) - tau * geo[3, n - 1])
+    for e in range(n):
+        g = (geo[4, e] - geo[4, e + 1]) * geo[8, e]
+        geo[6, e] -= g * geo[1, e]
+        geo[7, e] += g * geo[0, e]
+
+
+@njit
+def imex_forces(x, y, vx, vy, fx, fy, prm, geo):
+    """The forces of :func:`forces` (the same model, all nodes, into ``fx, fy``) for the IMEX step; returns
+    ``(membrane stable step 2/ω_max, min element length)``.
+
+    ``geo`` (shape ``(GEO_ROWS, n + 1)``) receives per element the direction ``ex, ey`` and length (rows 0–2,
+    for :func:`flipflow_opt.panel.implicit.lagged_velocity_change`). The turning angles are
+    ``atan2(e_{j−1} × e_j, e_{j−1}·e_j)`` (:func:`_turn`), equal to :func:`forces`' wrapped difference of
+    element angles. Written as gathers (per element, then per node: no scatter-adds), so that the loops
+    vectorise; the sums run in another order than :func:`forces`', equal to rounding."""
+    n = x.size - 1
+    mass, D, ccar, state, p, gx, gy = prm[1], prm[2], prm[4], int(prm[7]), prm[10], prm[11], prm[12]
+    _membrane(x, y, vx, vy, prm, geo, state != 0)
+    lmin = 1e300
+    for e in range(n):
+        if geo[2, e] < lmin:
+            lmin = geo[2, e]
+    if D > 0.0:
+        _bending(prm, geo)
+    else:
+        geo[4, :] = 0.0
+    # per node: weight, carrier damping (of the motion relative to the straight line between the ends), the
+    # two elements' forces and half of each one's follower pressure p·(dy, −dx)/2
+    cm = ccar * mass
+    hp = 0.5 * p
+    inv_n = 1.0 / n
+    vx0 = vx[0]
+    vy0 = vy[0]
+    dvxn = vx[n] - vx0
+    dvyn = vy[n] - vy0
+    for i in range(1, n):
+        s = i * inv_n
+        fx[i] = (mass * gx - cm * (vx[i] - (vx0 + dvxn * s)) + (geo[6, i] - geo[6, i - 1])
+                 + hp * (y[i + 1] - y[i - 1]))
+        fy[i] = (mass * gy - cm * (vy[i] - (vy0 + dvyn * s)) + (geo[7, i] - geo[7, i - 1])
+                 - hp * (x[i + 1] - x[i - 1]))
+    fx[0] = mass * gx + geo[6, 0] + hp * (y[1] - y[0])
+    fy[0] = mass * gy + geo[7, 0] - hp * (x[1] - x[0])
+    fx[n] = mass * gx - geo[6, n - 1] + hp * (y[n] - y[n - 1])
+    fy[n] = mass * gy - geo[7, n - 1] - hp * (x[n] - x[n - 1])
     wmax2 = 0.0
     for i in range(1, n):
-        b = 2.0 * (bm[i - 1] + bm[i])
+        b = 2.0 * (geo[5, i - 1] + geo[5, i])
         if b > wmax2 or b != b:
             wmax2 = b
     if not (wmax2 > 0.0):
@@ -388,6 +456,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     cap = rec_t.size
     t_next_rec = t
     remaining = int(round((t_end - t) / dt))
+    dev_limit = div_limit if div_limit < 1e300 else 1e300
     while remaining > 0:
         if imex:
             dtc, lmin = imex_forces(x, y, vx, vy, fx, fy, prm, geo)
@@ -466,15 +535,19 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
                 rec_x[nrec, n] = x[n]
                 rec_y[nrec, n] = y[n]
                 nrec += 1
-        dev = 0.0
+        beyond = 0  # a flag, not a running maximum: the loop vectorises
         for i in range(1, n):
             vx[i] += acx[i] * dth
             vy[i] += acy[i] * dth
             x[i] += dt * vx[i]
             y[i] += dt * vy[i]
-            d = abs(x[i] - xs[i]) + abs(y[i] - ys[i])
-            if d > dev or d != d:  # a NaN sticks
-                dev = d
+            beyond |= not (abs(x[i] - xs[i]) + abs(y[i] - ys[i]) <= dev_limit)  # a NaN counts
+        dev = 0.0
+        if beyond:
+            for i in range(1, n):
+                d = abs(x[i] - xs[i]) + abs(y[i] - ys[i])
+                if d > dev or d != d:  # a NaN sticks
+                    dev = d
         vx[0] = (endp[0] - x[0]) / dt
         vy[0] = (endp[1] - y[0]) / dt
         vx[n] = (endp[2] - x[n]) / dt
