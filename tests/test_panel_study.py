@@ -64,6 +64,7 @@ def test_shipped_panel_config_validates():
     ({"machine": {"panel": {"thickness_m": -0.001}}}, "machine.panel.thickness_m"),
     ({"machine": {"operating_hz": 0.0}}, "machine.operating_hz"),
     ({"machine": {"solver": {"max_cycles": 1}}}, "machine.solver.max_cycles"),
+    ({"machine": {"solver": {"imex_lag_tol": 0.5}}}, "machine.solver.imex_lag_tol"),
 ])
 def test_bad_panel_config(table, expected):
     data = {"study": {"kind": "panel"}, **table}
@@ -113,3 +114,11 @@ def test_without_calibration_the_report_sets_the_paper_beside_the_model(tmp_path
                               ("held out", "panel_max_velocity_m_s", 2.194)):
         row = next(ln for ln in section.splitlines() if f"| {name} |" in ln)
         assert kind in row and f"{100 * (rec[name] / paper - 1):+.1f} %" in row, row
+
+
+def test_solver_table_sets_the_imex_lag_tolerance():
+    """``[machine.solver] imex_lag_tol`` reaches the design's solver settings (0: a factor every step)."""
+    data = {"study": {"kind": "panel"}, "machine": {"solver": {"imex_lag_tol": 0.0, "formulation": "imex"}}}
+    design = parse_config(data, "t.toml").machine.build_design()
+    assert design.solver.imex_lag_tol == 0.0 and design.solver.formulation == "imex"
+    assert parse_config({"study": {"kind": "panel"}}, "t.toml").machine.build_design().solver.imex_lag_tol == 1e-2

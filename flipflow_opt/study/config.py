@@ -164,6 +164,7 @@ class SolverConfig(ConfigModel):
     """``[machine.solver]``: overrides of the panel's :class:`SolverSettings`."""
 
     formulation: Literal["explicit", "imex"] | None = None
+    imex_lag_tol: float | None = None
     safety: float | None = None
     ramp_cycles: float | None = None
     min_cycles: int | None = None
