@@ -5,7 +5,9 @@
    Slopes of log dt against log h.
 2. Cost of one step (µs, node-steps per second) of the explicit kernel, the IMEX kernel factoring on every
    step (``imex_lag_tol = 0``) and the IMEX kernel with its lagged factor (the default), ``kernel.run_segment``
-   timed alone over ``--periods`` excitation periods each (``n_cycles``), at 120, 240 and ``--elements``.
+   timed alone over ``--periods`` excitation periods each (``n_cycles``), at 120, 240 and ``--elements``, with
+   its ratio to the first round's kernel (explicit at 60 elements, the configuration of the ≥ 20 M
+   node-steps/s target of ``benchmarks/bench_panel.py``) measured in the same run.
 3. Equal accuracy: ``evaluate`` of ``Design.from_paper()`` with both formulations at ``--elements`` (one
    discretisation, so one accuracy; the explicit run takes minutes): wall time, its ratio, and every
    reported peak of both (they must agree within 2 %).
@@ -63,21 +65,30 @@ KERNELS = {"explicit": dict(formulation="explicit"),
            "IMEX, lagged factor (default)": dict(formulation="imex")}
 
 
+def _stepping_rate(panel, motion, settings):
+    """(µs per step, node-steps per second, factorisations per step) of ``kernel.run_segment`` alone."""
+    simulate_panel(panel, motion, dataclasses.replace(settings, n_cycles=1))  # compile / load
+    timer = Timed(kernel.run_segment)  # the stepping alone, as benchmarks/bench_panel.py
+    with mock.patch.object(kernel, "run_segment", timer):
+        r = simulate_panel(panel, motion, settings)
+    fac = r.info["imex_factorisations"] / r.steps if settings.formulation == "imex" else float("nan")
+    return timer.seconds / r.steps, r.steps * (panel.n_elements + 1) / timer.seconds, fac
+
+
 def step_cost(design, periods, counts):
-    print("\n| elements | kernel | µs/step | M node-steps/s | factorisations / steps |")
-    print("|---:|---|---:|---:|---:|")
+    """Item 2, against the baseline of the 20 M node-steps/s target measured in the same run: the first
+    round's kernel and mesh (explicit, 60 elements; ``benchmarks/bench_panel.py``'s configuration)."""
     motion = end_motion(design)[-1]
+    base_panel = dataclasses.replace(design.panel, n_elements=60)
+    _, base_rate, _ = _stepping_rate(base_panel, motion, SolverSettings(n_cycles=periods, formulation="explicit"))
+    print(f"\nbaseline (first round's kernel, explicit at 60 elements): {base_rate / 1e6:.2f} M node-steps/s")
+    print("\n| elements | kernel | µs/step | M node-steps/s | × baseline | factorisations / steps |")
+    print("|---:|---|---:|---:|---:|---:|")
     for n in counts:
         panel = dataclasses.replace(design.panel, n_elements=n)
         for name, kw in KERNELS.items():
-            settings = SolverSettings(n_cycles=periods, **kw)
-            simulate_panel(panel, motion, dataclasses.replace(settings, n_cycles=1))  # compile / load
-            timer = Timed(kernel.run_segment)  # the stepping alone, as benchmarks/bench_panel.py
-            with mock.patch.object(kernel, "run_segment", timer):
-                r = simulate_panel(panel, motion, settings)
-            fac = r.info["imex_factorisations"] / r.steps if kw["formulation"] == "imex" else float("nan")
-            print(f"| {n} | {name} | {1e6 * timer.seconds / r.steps:.1f} | "
-                  f"{r.steps * (n + 1) / timer.seconds / 1e6:.2f} | {fac:.3f} |")
+            sec, rate, fac = _stepping_rate(panel, motion, SolverSettings(n_cycles=periods, **kw))
+            print(f"| {n} | {name} | {1e6 * sec:.1f} | {rate / 1e6:.2f} | {rate / base_rate:.2f} | {fac:.3f} |")
 
 
 def equal_accuracy(design, n):

@@ -108,17 +108,20 @@ def test_failed_run_keeps_old_results(tmp_path):
     assert (final / "new.txt").exists() and not (final / "old.txt").exists()
 
 
-def _run_study_in_fresh_process(results: Path):
-    cmd = [sys.executable, "-m", "flipflow_opt.study.cli", "run", str(BODY_TOML), "--results-dir", str(results),
-           "--quiet"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    assert proc.stderr == ""  # --quiet silences progress
-    return results / "tang2020_body"
+def _run_studies_in_fresh_processes(*results: Path):
+    """The body study in one fresh process per results folder, all at once (two cores); their outputs."""
+    cmds = [[sys.executable, "-m", "flipflow_opt.study.cli", "run", str(BODY_TOML), "--results-dir", str(r),
+             "--quiet"] for r in results]
+    procs = [subprocess.Popen(c, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for c in cmds]
+    for proc in procs:
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+        assert err == ""  # --quiet silences progress
+    return [r / "tang2020_body" for r in results]
 
 
 def test_body_study_end_to_end_and_reproducible(tmp_path):
-    out = _run_study_in_fresh_process(tmp_path / "a")
+    out, out2 = _run_studies_in_fresh_processes(tmp_path / "a", tmp_path / "b")  # two fresh processes
     for name in ("report.md", "report.html", "provenance.json", "table3_resonances.csv", "table3_accelerations.csv",
                  "phase_band.csv", "damping_families.csv", "startup_sweep.csv", "startup_spectrum.png",
                  "startup_spectrum.svg", "fig8_relative_displacement.png", "fig9_phase_difference.svg"):
@@ -134,7 +137,6 @@ def test_body_study_end_to_end_and_reproducible(tmp_path):
     for key in ("config_hash", "versions", "git", "seeds", "python"):
         assert key in prov
     assert prov["versions"]["casadi"]
-    # a second run in another fresh process gives identical tables
-    out2 = _run_study_in_fresh_process(tmp_path / "b")
+    # the run in the other fresh process gives identical tables
     for name in ("table3_resonances.csv", "table3_accelerations.csv", "phase_band.csv", "startup_resonances.csv"):
         assert (out / name).read_text() == (out2 / name).read_text(), name

@@ -26,6 +26,15 @@ def _cli(*args, cwd, timeout=300):
                           text=True, timeout=timeout, cwd=cwd)
 
 
+def _cli_in_fresh_processes(*runs, cwd, timeout=300):
+    """One fresh process per argument list, all at once (two cores); asserts that each exits with 0."""
+    procs = [subprocess.Popen([sys.executable, "-m", "flipflow_opt.study.cli", *map(str, args)], cwd=cwd,
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for args in runs]
+    for proc in procs:
+        _, err = proc.communicate(timeout=timeout)
+        assert proc.returncode == 0, err
+
+
 # grid_optimum (the 25 × 25 grid's best feasible design) is a session fixture in conftest.py
 
 
@@ -61,9 +70,8 @@ def _trials_without_timing(path):
 
 
 def test_same_seed_same_trials_in_fresh_processes(tmp_path):
-    for name in ("a", "b"):
-        p = _cli("run", TWO, "--name", name, "--n-trials", 12, "--quiet", "--out", tmp_path, cwd=tmp_path)
-        assert p.returncode == 0, p.stderr
+    _cli_in_fresh_processes(*(("run", TWO, "--name", name, "--n-trials", 12, "--quiet", "--out", tmp_path)
+                              for name in ("a", "b")), cwd=tmp_path)
     a, b = _trials_without_timing(tmp_path / "a" / "trials.csv"), _trials_without_timing(tmp_path / "b" / "trials.csv")
     pd.testing.assert_frame_equal(a, b)
 
@@ -117,9 +125,8 @@ def test_nsga2_trials_are_reproducible_in_fresh_processes(tmp_path):
     """Two fresh processes, same seed, --jobs 1: the same trials, including the pre-screened generations."""
     cfg = tmp_path / "nsga2.toml"
     cfg.write_text(TWO.read_text().replace('name = "tpe"', 'name = "nsga2"\npopulation_size = 6'))
-    for name in ("a", "b"):
-        p = _cli("run", cfg, "--name", name, "--n-trials", 18, "--quiet", "--out", tmp_path, cwd=tmp_path)
-        assert p.returncode == 0, p.stderr
+    _cli_in_fresh_processes(*(("run", cfg, "--name", name, "--n-trials", 18, "--quiet", "--out", tmp_path)
+                              for name in ("a", "b")), cwd=tmp_path)
     a, b = (_trials_without_timing(tmp_path / n / "trials.csv") for n in ("a", "b"))
     pd.testing.assert_frame_equal(a, b)
     assert len(a) == 18
