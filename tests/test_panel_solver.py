@@ -144,8 +144,7 @@ def test_sampled_periodic_motion_reproduces_harmonic(motion, reference):
     (lambda: PanelSpec(span_m=0.3, slack_m=-0.4), "slack_m", -0.4),
     (lambda: PanelSpec(thickness_m=0.0), "thickness_m", 0.0),
     (lambda: PanelSpec(thickness_m=-0.006), "thickness_m", -0.006),
-    (lambda: PanelSpec(width_m=0.0), "width_m", 0.0),
-    (lambda: PanelSpec(width_m=-0.84), "width_m", -0.84),
+    (lambda: PanelSpec(width_m=0.84), "width_m", 0.84),  # moved to the deck: named, with where it went
     (lambda: PanelSpec(loss_factor=-0.01), "loss_factor", -0.01),
     (lambda: PanelSpec(carrier_damping_ratio=-0.05), "carrier_damping_ratio", -0.05),
     (lambda: PanelSpec(material=MooneyRivlin(C10=-120e3, C01=120e3)), "C10 + C01", 0.0),

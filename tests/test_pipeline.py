@@ -13,6 +13,7 @@ from flipflow_opt.body import Exciter, steady_response
 from flipflow_opt.panel import SolverSettings
 from flipflow_opt.pipeline import METRICS, Design, EvaluationCache, evaluate, evaluate_many
 from flipflow_opt.pipeline.calibrate import calibrate
+from flipflow_opt.pipeline.deck import Deck
 
 #: a cheap design for tests: coarse mesh, smooth (non-snapping) regime
 CHEAP = dataclasses.replace(Design.from_paper(exciter=Exciter.eccentric(0.03)),
@@ -162,9 +163,9 @@ def test_design_bad_input():
 
 
 def test_lumped_panel_mass_adds_half_to_each_frame():
-    d = Design.from_paper(lump_panel_mass=True, n_panels=2)
+    d = Design.from_paper(deck=Deck(n_panels=2, lump_mass=True))
     p = d.panel
-    add = 0.5 * 2 * (p.mass_per_area * p.reference_length_m + p.pressure_pa / 9.80665 * p.span_m) * p.width_m
+    add = 0.5 * 2 * (p.mass_per_area * p.reference_length_m + p.pressure_pa / 9.80665 * p.span_m) * d.deck.width_m
     b = d.effective_body()
     assert b.m1 == pytest.approx(d.body.m1 + add) and b.m2 == pytest.approx(d.body.m2 + add)
     plain = Design.from_paper()

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 
 from flipflow_opt._validation import ParameterError, check_int_range, check_nonnegative, check_positive, check_range
 from flipflow_opt.panel.material import MooneyRivlin
@@ -98,8 +98,9 @@ class PanelSpec:
     ----------
     span_m : float
         Clear distance between the two beams at rest [m] (0.30).
-    width_m : float
-        Panel width across the screen [m] (0.84, the screen's width in Table 2); enters only totals.
+    width_m
+        Not a panel field any more: the panels' width is the deck's
+        (:class:`flipflow_opt.pipeline.deck.Deck`); giving it raises an error that says so.
     thickness_m : float
         Panel thickness [m] (0.006).
     slack_m : float
@@ -135,7 +136,6 @@ class PanelSpec:
     """
 
     span_m: float = 0.30
-    width_m: float = 0.84
     thickness_m: float = 0.006
     slack_m: float = 0.005
     n_elements: int = 320
@@ -149,10 +149,12 @@ class PanelSpec:
     bending: bool = True
     left_clamp: Clamp = field(default_factory=Clamp)
     right_clamp: Clamp = field(default_factory=Clamp)
+    width_m: InitVar[float | None] = None
 
-    def __post_init__(self):
+    def __post_init__(self, width_m):
+        if width_m is not None:
+            raise ParameterError("width_m", width_m, "given on the deck now: Design(deck=Deck(width_m=...))")
         check_positive("span_m", self.span_m)
-        check_positive("width_m", self.width_m)
         check_positive("thickness_m", self.thickness_m)
         check_range("slack_m", self.slack_m, -0.5 * self.span_m, 2.0 * self.span_m)
         if self.span_m + self.slack_m <= 0:

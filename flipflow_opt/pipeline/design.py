@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 
-from flipflow_opt._validation import ParameterError, check_int_range, check_positive
+from flipflow_opt._validation import ParameterError, check_positive
 from flipflow_opt.body.params import Exciter, ScreenBody
 from flipflow_opt.panel.solver import SolverSettings
-from flipflow_opt.panel.spec import G0, PanelSpec
+from flipflow_opt.panel.spec import PanelSpec
 from flipflow_opt.pipeline import calibrated
+from flipflow_opt.pipeline.deck import Deck
 
 
 @dataclass(frozen=True)
@@ -47,13 +48,10 @@ class Design:
         Panel solver settings.
     startup : StartupSettings
         The start-up sweep of ``startup_max_displacement_m``.
-    lump_panel_mass : bool
-        Add the panels' and the material's mass to the frames, half to each (off by default: Table 2's
-        frame masses are taken as measured, with the panels on; the material is not lumped because the
-        paper's body model carries none). The damping groups ξ, z stay the design variables, so the
-        physical dampers ``r1, r2`` derived from them follow the heavier frames.
-    n_panels : int
-        Number of panels whose mass is lumped (with ``lump_panel_mass``).
+    deck : Deck
+        The panels on the machine: their number, width, orientations and whether their mass is lumped onto
+        the frames (:class:`~flipflow_opt.pipeline.deck.Deck`; it took over ``lump_panel_mass``, ``n_panels``
+        and ``PanelSpec.width_m``, and naming those here raises an error that says so).
     """
 
     body: ScreenBody
@@ -62,18 +60,20 @@ class Design:
     operating_hz: float = 13.0
     solver: SolverSettings = field(default_factory=SolverSettings)
     startup: StartupSettings = field(default_factory=StartupSettings)
-    lump_panel_mass: bool = False
-    n_panels: int = 1
+    deck: Deck = field(default_factory=Deck)
+    lump_panel_mass: InitVar[bool | None] = None
+    n_panels: InitVar[int | None] = None
 
-    def __post_init__(self):
+    def __post_init__(self, lump_panel_mass, n_panels):
+        for old, new, value in (("lump_panel_mass", "Design(deck=Deck(lump_mass=...))", lump_panel_mass),
+                                ("n_panels", "Design(deck=Deck(n_panels=...))", n_panels)):
+            if value is not None:
+                raise ParameterError(old, value, f"given on the deck now: {new}")
         for name, cls in (("body", ScreenBody), ("exciter", Exciter), ("panel", PanelSpec),
-                          ("solver", SolverSettings), ("startup", StartupSettings)):
+                          ("solver", SolverSettings), ("startup", StartupSettings), ("deck", Deck)):
             if not isinstance(getattr(self, name), cls):
                 raise ParameterError(name, getattr(self, name), f"a {cls.__name__}")
         check_positive("operating_hz", self.operating_hz)
-        if not isinstance(self.lump_panel_mass, bool):
-            raise ParameterError("lump_panel_mass", self.lump_panel_mass, "True or False")
-        check_int_range("n_panels", self.n_panels, 1, 1000)
 
     @property
     def load_pa(self) -> float:
@@ -95,12 +95,10 @@ class Design:
         return cls(**kw)
 
     def effective_body(self) -> ScreenBody:
-        """The body used in the evaluation (with lumped panel mass if asked)."""
-        if not self.lump_panel_mass:
+        """The body used in the evaluation (with the deck's panel mass lumped onto the frames if asked)."""
+        if not self.deck.lump_mass:
             return self.body
-        p = self.panel
-        per_panel = (p.mass_per_area * p.reference_length_m + p.pressure_pa / G0 * p.span_m) * p.width_m
-        add = 0.5 * per_panel * self.n_panels
+        add = 0.5 * self.deck.panel_mass_kg(self.panel) * self.deck.n_panels
         return dataclasses.replace(self.body, m1=self.body.m1 + add, m2=self.body.m2 + add)
 
     def replace_path(self, path: str, value) -> Design:

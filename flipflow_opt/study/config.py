@@ -21,7 +21,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.body.params import Exciter, FractionalShearParams, ScreenBody
@@ -130,11 +130,24 @@ class ClampConfig(ConfigModel):
         return Clamp(angle_deg=self.angle_deg, rotational_stiffness=k)
 
 
+def _moved_keys(data, moved: dict):
+    """A config table's keys that moved to another table: one message naming the new place."""
+    if isinstance(data, dict):
+        for old, new in moved.items():
+            if old in data:
+                raise ValueError(f"{old} moved to {new}")
+    return data
+
+
 class PanelConfig(ConfigModel):
     """``[machine.panel]``: overrides of :class:`PanelSpec` (defaults: ``Design.from_paper()``'s panel)."""
 
+    @model_validator(mode="before")
+    @classmethod
+    def _moved(cls, data):
+        return _moved_keys(data, {"width_m": "[machine.deck] width_m (the panels' width is the deck's)"})
+
     span_m: float | None = None
-    width_m: float | None = None
     thickness_m: float | None = None
     slack_m: float | None = None
     n_elements: int | None = None
@@ -187,6 +200,19 @@ class SolverConfig(ConfigModel):
         return {k: v for k, v in self if v is not None}
 
 
+class DeckConfig(ConfigModel):
+    """``[machine.deck]``: overrides of :class:`~flipflow_opt.pipeline.deck.Deck` (the panels on the machine)."""
+
+    n_panels: int | None = None
+    width_m: float | None = None
+    pattern: Literal["alternate", "fixed_to_floating", "floating_to_fixed"] | None = None
+    lump_mass: bool | None = None
+
+    def overrides(self) -> dict:
+        """The fields that are set."""
+        return {k: v for k, v in self if v is not None}
+
+
 class MachineConfig(ConfigModel):
     """``[machine]``: the physical design; defaults are the paper's machine (``Design.from_paper()``:
     Table 2, ξ = 0.1, z = 10 at the steady working condition, the calibrated panel and exciter)."""
@@ -195,8 +221,13 @@ class MachineConfig(ConfigModel):
     exciter: ExciterConfig | None = None
     panel: PanelConfig = PanelConfig()
     solver: SolverConfig = SolverConfig()
+    deck: DeckConfig = DeckConfig()
     operating_hz: float | None = Field(default=None, gt=0.0)
-    lump_panel_mass: bool = False
+
+    @model_validator(mode="before")
+    @classmethod
+    def _moved(cls, data):
+        return _moved_keys(data, {"lump_panel_mass": "[machine.deck] lump_mass"})
 
     def build_body(self) -> ScreenBody:
         """The screen body of this machine."""
@@ -225,8 +256,10 @@ class MachineConfig(ConfigModel):
         exciter = self.build_exciter() or base.exciter
         panel = with_key_prefix("machine.panel", lambda: dataclasses.replace(base.panel, **self.panel.overrides()))
         solver = with_key_prefix("machine.solver", lambda: SolverSettings(**self.solver.overrides()))
-        kw = {"body": body, "exciter": exciter, "panel": panel, "solver": solver,
-              "lump_panel_mass": self.lump_panel_mass}
+        from flipflow_opt.pipeline.deck import Deck
+
+        deck = with_key_prefix("machine.deck", lambda: Deck(**self.deck.overrides()))
+        kw = {"body": body, "exciter": exciter, "panel": panel, "solver": solver, "deck": deck}
         if self.operating_hz is not None:
             kw["operating_hz"] = self.operating_hz
         return with_key_prefix("machine", lambda: dataclasses.replace(base, **kw))

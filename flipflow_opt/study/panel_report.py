@@ -45,7 +45,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
             {"part": "operating frequency", "value": f"{design.operating_hz:g} Hz "
                                                      "(assumed: the paper's \"about 13 Hz\")"},
             {"part": "exciter", "value": f"m0e = {_fmt(m0e)} kg·m"},
-            {"part": "panel", "value": f"span {p.span_m:g} m, width {p.width_m:g} m, "
+            {"part": "panel", "value": f"span {p.span_m:g} m, width {design.deck.width_m:g} m, "
                                        f"thickness {p.thickness_m * 1e3:.4g} mm, "
                                        f"slack {p.slack_m * 1e3:.4g} mm, {p.n_elements} elements, "
                                        f"load {p.pressure_pa:g} Pa"},
@@ -61,7 +61,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
             rows.append({"kind": r["kind"], "name": r["name"], "model": _fmt(r.get("value")),
                          "paper": _fmt(r.get("target")), "rel. error": "" if r.get("rel_error") is None
                          else f"{100 * r['rel_error']:+.1f} %", "bounds": r.get("bounds", "")})
-        frozen_keys = ["panel.span_m", "panel.width_m", "panel.loss_factor", "panel.carrier_damping_ratio",
+        frozen_keys = ["panel.span_m", "deck.width_m", "panel.loss_factor", "panel.carrier_damping_ratio",
                        "panel.n_elements", "panel.pressure_pa", "solver.filter_hz", "operating_hz", "body.xi_x",
                        "body.z_x"]
         lines += [

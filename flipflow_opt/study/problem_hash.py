@@ -16,7 +16,9 @@ of an unchanged problem.
   present (``null`` without the table), the version itself, and every unset (``None``) key of the other
   parts left out — so a new optional config key never changes the hash of a problem that does not set it.
 
-Version 1 also leaves out the keys added after it while they are unset (:data:`AFTER_V1`).
+Version 1 also leaves out the keys added after it while they are unset (:data:`AFTER_V1`). Both see the
+config as it was dumped before ``[machine.deck]`` took over ``machine.lump_panel_mass`` and
+``machine.panel.width_m`` (:func:`_before_the_deck`).
 """
 
 from __future__ import annotations
@@ -34,6 +36,20 @@ AFTER_V1 = (("machine", "panel", "left_clamp"), ("machine", "panel", "right_clam
                                                  "twin_periods", "twin_perturbation_m", "twin_growth",
                                                  "formulation", "imex_lag_tol")),
             ("robustness", "frequency_hz"))
+
+
+def _before_the_deck(d: dict) -> dict:
+    """The dumped config as it was before ``[machine.deck]`` existed (versions 1 and 2 are frozen): the deck's
+    ``lump_mass`` as ``machine.lump_panel_mass`` (default False), its ``width_m`` as ``machine.panel.width_m``
+    (unset: None), and its other keys only while set — so an unchanged problem keeps its hash."""
+    m = d["machine"]
+    deck = dict(m.pop("deck", None) or {})
+    m["lump_panel_mass"] = bool(deck.pop("lump_mass", None) or False)
+    m["panel"]["width_m"] = deck.pop("width_m", None)
+    rest = {k: v for k, v in deck.items() if v is not None}
+    if rest:
+        m["deck"] = rest
+    return d
 
 
 def _drop_unset(d: dict, paths) -> dict:
@@ -61,7 +77,7 @@ def _digest(part: dict) -> str:
 
 def problem_hash_v1(cfg) -> str:
     """Version 1 (frozen; see the module docstring)."""
-    d = _drop_unset(cfg.model_dump(mode="json"), AFTER_V1)
+    d = _drop_unset(_before_the_deck(cfg.model_dump(mode="json")), AFTER_V1)
     d["method"].pop("n_trials", None)
     if d["method"]["name"] != "surrogate":
         for k in ("n_doe", "tolerance", "max_elasticity"):
@@ -78,7 +94,7 @@ def problem_hash_v1(cfg) -> str:
 
 def problem_hash_v2(cfg) -> str:
     """Version 2 (see the module docstring)."""
-    d = cfg.model_dump(mode="json")
+    d = _before_the_deck(cfg.model_dump(mode="json"))
     spec = cfg.method_spec()
     method = {"name": spec.name, **{k: getattr(spec, k) for k in METHOD_OPTIONS[spec.name]}}
     part = {k: _pruned(d[k]) for k in PROBLEM_PARTS}
