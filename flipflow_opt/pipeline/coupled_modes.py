@@ -1,0 +1,95 @@
+"""Linear modes of the frames with the deck's panels as springs between them (issue 16, item 4).
+
+Each panel is a spring between the fixed and the floating frame: its chord stiffness
+(:func:`flipflow_opt.panel.chord.chord_stiffness`, per metre of width) times the deck's width, for a
+``"fixed_to_floating"`` panel as computed and for a ``"floating_to_fixed"`` one mirrored (``S·K·S``,
+``S = diag(−1, 1)``: its cross terms change sign, so an alternating deck cancels them). Mass is added as the
+evaluation adds it: none by default (Table 2's frame masses were measured with the panels on, so adding them
+would count them twice), the panels' and the material's, half on each frame, with the deck's ``lump_mass``.
+The frames' modes then come from
+:func:`flipflow_opt.body.modes.frames_with_chord_modes_hz`, with the chord at the static state and, when
+asked, at the steady cycle's taut phase (the recorded instant of the largest horizontal end force).
+
+What is left out: the panels' own modes (their inertia beyond the lumped mass; the panels' first modes lie
+at 25–40 Hz), the damping, and the moments on the beams (they do not rotate in the body model).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from flipflow_opt.body.modes import frames_with_chord_modes_hz
+from flipflow_opt.panel.chord import chord_stiffness, end_forces
+from flipflow_opt.pipeline.deck import Deck
+from flipflow_opt.pipeline.design import Design
+
+_MIRROR = np.diag([-1.0, 1.0])
+
+
+def deck_chord(deck: Deck, k_per_width) -> np.ndarray:
+    """The deck's total chord stiffness [N/m] from one fixed→floating panel's ``k_per_width`` [N/m per m]."""
+    k = np.asarray(k_per_width, dtype=float)
+    return deck.width_m * (deck.count("fixed_to_floating") * k
+                           + deck.count("floating_to_fixed") * (_MIRROR @ k @ _MIRROR))
+
+
+@dataclass(frozen=True)
+class CoupledModes:
+    """Natural frequencies [Hz] of the frames (four, ascending; x and y together) without the panels, with
+    their static chord stiffness and mass, and with the taut phase's chord (None when not computed); the
+    deck's chord matrices [N/m] and the mass added to the frames [kg, total, half on each; 0 unless the
+    deck's ``lump_mass``]."""
+
+    body_hz: tuple
+    static_hz: tuple
+    taut_hz: tuple | None
+    static_chord_n_m: np.ndarray
+    taut_chord_n_m: np.ndarray | None
+    panel_mass_kg: float
+
+    def table(self) -> pd.DataFrame:
+        """One row per mode: the three frequencies and the panels' shifts [Hz]."""
+        rows = []
+        for i, f0 in enumerate(self.body_hz):
+            row = {"mode": i + 1, "body_hz": f0, "static_hz": self.static_hz[i],
+                   "static_shift_hz": self.static_hz[i] - f0}
+            if self.taut_hz is not None:
+                row.update(taut_hz=self.taut_hz[i], taut_shift_hz=self.taut_hz[i] - f0)
+            rows.append(row)
+        return pd.DataFrame(rows)
+
+
+def _taut_state(result, spec):
+    """The recorded state of the steady cycle with the largest horizontal end force."""
+    xs, ys = result.history["x_m"], result.history["y_m"]
+    pull = [abs(end_forces(spec, x, y)[2]) for x, y in zip(xs, ys)]
+    i = int(np.argmax(pull))
+    return xs[i], ys[i]
+
+
+def coupled_modes(design: Design, taut: bool = True) -> CoupledModes:
+    """The frames' modes with the deck's panels (module docstring). ``taut`` runs the design's steady panel
+    cycle (one ``evaluate``'s panel run) for the taut phase's chord; ``taut = False`` gives the static one only.
+    """
+    b, p, deck = design.body, design.panel, design.deck
+    k1, k2 = (b.k1x, b.k1y), (b.k2x, b.k2y)
+    body = frames_with_chord_modes_hz(b.m1, b.m2, k1, k2)
+    mass = deck.panel_mass_kg(p) * deck.n_panels if deck.lump_mass else 0.0  # as Design.effective_body
+    added = (0.5 * mass, 0.5 * mass)
+    static_chord = deck_chord(deck, chord_stiffness(p, settings=design.solver))
+    static = frames_with_chord_modes_hz(b.m1, b.m2, k1, k2, chord=static_chord, added_mass=added)
+    taut_hz = taut_chord = None
+    if taut:
+        from flipflow_opt.pipeline.evaluation import evaluate_with_panel
+
+        _, res = evaluate_with_panel(design)
+        if res is None or not res.ok:
+            raise FloatingPointError(f"the design's panel run failed ({getattr(res, 'status', 'no run')}): "
+                                     "no taut phase to linearise at; use taut=False")
+        x, y = _taut_state(res, p)
+        taut_chord = deck_chord(deck, chord_stiffness(p, x, y))
+        taut_hz = tuple(frames_with_chord_modes_hz(b.m1, b.m2, k1, k2, chord=taut_chord, added_mass=added))
+    return CoupledModes(tuple(body), tuple(static), taut_hz, static_chord, taut_chord, mass)
