@@ -124,7 +124,8 @@ def test_body_study_end_to_end_and_reproducible(tmp_path):
     out, out2 = _run_studies_in_fresh_processes(tmp_path / "a", tmp_path / "b")  # two fresh processes
     for name in ("report.md", "report.html", "provenance.json", "table3_resonances.csv", "table3_accelerations.csv",
                  "phase_band.csv", "damping_families.csv", "startup_sweep.csv", "startup_spectrum.png",
-                 "startup_spectrum.svg", "fig8_relative_displacement.png", "fig9_phase_difference.svg"):
+                 "startup_spectrum.svg", "fig8_relative_displacement.png", "fig9_phase_difference.svg",
+                 "coupled_modes.csv"):
         assert (out / name).is_file(), name
     acc = pd.read_csv(out / "table3_accelerations.csv").set_index("figure")
     # the calibrated figure reproduces its target; the other three are predictions
@@ -137,6 +138,11 @@ def test_body_study_end_to_end_and_reproducible(tmp_path):
     for key in ("config_hash", "versions", "git", "seeds", "python"):
         assert key in prov
     assert prov["versions"]["casadi"]
+    modes = pd.read_csv(out / "coupled_modes.csv")  # the deck's panels stiffen the frames' x mode 2
+    assert (modes["static_hz"] >= modes["body_hz"] - 1e-9).all()
+    assert modes["taut_hz"].iloc[2] > modes["static_hz"].iloc[2] > modes["body_hz"].iloc[2]
+    assert "## Modes with the deck's panels" in (out / "report.md").read_text()
     # the run in the other fresh process gives identical tables
-    for name in ("table3_resonances.csv", "table3_accelerations.csv", "phase_band.csv", "startup_resonances.csv"):
+    for name in ("table3_resonances.csv", "table3_accelerations.csv", "phase_band.csv", "startup_resonances.csv",
+                 "coupled_modes.csv"):
         assert (out / name).read_text() == (out2 / name).read_text(), name

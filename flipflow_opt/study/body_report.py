@@ -44,8 +44,30 @@ def _inputs_rows(cfg, body, exciter, calibration, profile) -> list[dict]:
     return rows
 
 
+def _modes_lines(modes, deck) -> list[str]:
+    if modes is None:
+        return []
+    taut = modes.taut_hz is not None
+    return [
+        "## Modes with the deck's panels (two-way coupling's linear part)",
+        "",
+        f"The frames' undamped modes, x and y together, at the machine's steady working condition, with the "
+        f"deck's {deck.n_panels} panels ({deck.pattern}, "
+        f"{deck.width_m:g} m wide) as springs between them: each panel's chord stiffness at the static state"
+        + (" and at the steady cycle's taut phase (the recorded instant of its largest horizontal end force)"
+           if taut else "")
+        + f" (`coupled_modes.csv`; deck chord in x {modes.static_chord_n_m[0, 0]:.4g} N/m static"
+        + (f", {modes.taut_chord_n_m[0, 0]:.4g} N/m taut" if taut else "")
+        + f"). Mass added to the frames: {modes.panel_mass_kg:.4g} kg (none unless the deck's `lump_mass`: Table 2's "
+        "masses were measured with the panels on). The one-way evaluation does not see this shift.",
+        "",
+        markdown_table(modes.table().round(4).to_dict("records")),
+        "",
+    ]
+
+
 def write_report(stage: Path, *, cfg, body, exciter, calibration, res_rows, acc_rows, crossings, start_tab, frac,
-                 figures, profile) -> None:
+                 figures, profile, modes=None) -> None:
     """Write ``report.md`` into ``stage``."""
     m0e_alone = [r["m0e_fitting_exp_alone_kg_m"] for r in acc_rows]
     preds = [r for r in acc_rows if r["role"] == "prediction"]
@@ -71,6 +93,7 @@ def write_report(stage: Path, *, cfg, body, exciter, calibration, res_rows, acc_
         "",
         markdown_table(res_rows),
         "",
+        *_modes_lines(modes, cfg.machine.build_design().deck if modes is not None else None),
         "## Table 3: peak accelerations (x) [g]",
         "",
         f"Largest time-domain |a| while the excitation frequency is near each resonance in the start-up sweep. "

@@ -107,6 +107,16 @@ class FractionalSection(ConfigModel):
     reference_hz: float = 13.0
 
 
+class CoupledModesSection(ConfigModel):
+    """``[coupled_modes]``: the frames' modes with the deck's panels as springs between them
+    (:func:`flipflow_opt.pipeline.coupled_modes.coupled_modes`) for the machine at its steady working
+    condition (``machine.build_design()``: ξ = 0.1, z = 10 unless configured); ``taut`` adds the steady
+    cycle's taut phase (one panel run of that design, about 10–20 s)."""
+
+    enabled: bool = True
+    taut: bool = True
+
+
 class BodyStudyConfig(StudyConfig):
     """Schema of ``study.kind = "body"``."""
 
@@ -115,6 +125,7 @@ class BodyStudyConfig(StudyConfig):
     calibration: CalibrationSection = CalibrationSection()
     steady: SteadySection = SteadySection()
     fractional: FractionalSection = FractionalSection()
+    coupled_modes: CoupledModesSection = CoupledModesSection()
 
     def check_physics(self) -> None:
         super().check_physics()
@@ -238,7 +249,7 @@ def run_body_study(cfg: BodyStudyConfig, out_dir: Path, *, config_path: str | No
     """Run the body study and write its tables, figures, report and provenance to ``out_dir``."""
     from flipflow_opt.study.body_report import write_report
 
-    prog = Progress(total=8, quiet=quiet)
+    prog = Progress(total=9, quiet=quiet)
     body = cfg.machine.build_body()
     given = cfg.machine.build_exciter()
     profile = cfg.sweep.build_profile()
@@ -290,6 +301,15 @@ def run_body_study(cfg: BodyStudyConfig, out_dir: Path, *, config_path: str | No
                 "steady_acc_peaks_hz": steady_peaks_hz(fbody, unit, quantity="acceleration", frame=1),
                 "modes_static_hz": fbody.undamped_modes_hz("x"), "df": fdf}
 
+    prog.step("modes with the deck's panels")
+    modes = None
+    if cfg.coupled_modes.enabled:
+        from flipflow_opt.pipeline.coupled_modes import coupled_modes
+
+        # the machine at its steady working condition (the design's ξ, z; the modes use its masses and
+        # stiffnesses only), whose panel cycle gives the taut phase
+        modes = coupled_modes(cfg.machine.build_design(), taut=cfg.coupled_modes.taut)
+
     prog.step("writing tables, figures and report")
     with staged_output_dir(out_dir) as stage:
         pd.DataFrame(res_rows).to_csv(stage / "table3_resonances.csv", index=False)
@@ -307,10 +327,12 @@ def run_body_study(cfg: BodyStudyConfig, out_dir: Path, *, config_path: str | No
                 fam_cols[f"phase_deg [{label}]"] = r.phase_difference_x_deg
         pd.DataFrame(fam_cols).to_csv(stage / "damping_families.csv", index=False)
         write_json(stage / "calibration.json", calibration)
+        if modes is not None:
+            modes.table().to_csv(stage / "coupled_modes.csv", index=False)
         figures = _write_figures(stage, f_band, phase_curves, f_fam, fams, start_df, shut_df, start_tab, frac)
         write_report(stage, cfg=cfg, body=body, exciter=exciter, calibration=calibration, res_rows=res_rows,
                      acc_rows=acc_rows, crossings=crossings, start_tab=start_tab, frac=frac, figures=figures,
-                     profile=profile)
+                     profile=profile, modes=modes)
         write_json(stage / "provenance.json", provenance(cfg, config_path, extra={"calibration": calibration}))
     return out_dir
 
