@@ -375,3 +375,14 @@ def test_lagged_factor_keeps_the_answer_of_the_exact_one():
     for name in ("max_acceleration_g", "max_velocity_m_s", "max_displacement_m", "mid_stress_pa",
                  "edge_stress_pa"):
         assert lag.summary[name] == pytest.approx(exact.summary[name], rel=1e-4), name
+
+
+def test_the_twins_factorisations_are_counted():
+    """An unsettled run continues beside a perturbed twin; its steps are in ``steps`` and, with a factor every
+    step, its factorisations in ``info["imex_factorisations"]`` too (they were left out)."""
+    spec = PanelSpec(n_elements=20)
+    motion = HarmonicEndMotion(13.0, 2e-3, 1e-3j, -2e-3, 1.5e-3)
+    r = simulate_panel(spec, motion, SolverSettings(formulation="imex", imex_lag_tol=0.0, steady_tol=1e-14,
+                                                    max_cycles=10, max_period=2, window_periods=3, twin_periods=2))
+    assert r.ok and r.orbit in ("unsettled", "chaotic") and r.info["window"]["twin_factorisations"] > 0
+    assert r.info["imex_factorisations"] == r.steps

@@ -441,7 +441,8 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
                           wall_time_s=time.perf_counter() - t_wall, dt_s=dt, n_halvings=int(state[2]),
                           min_stable_dt_s=float(state[3]), static_residual=res, static_steps=static_steps,
                           stable_dt_static_s=dtc0)
-    result = dataclasses.replace(result, info={**result.info, "imex_factorisations": int(state[4])})
+    twin_fac = window.get("twin_factorisations", 0) if window is not None else 0
+    result = dataclasses.replace(result, info={**result.info, "imex_factorisations": int(state[4]) + twin_fac})
     if window is None:
         return result
     # an unsettled or chaotic run: the summary peaks are the window's percentiles (the distributions stay
@@ -460,6 +461,7 @@ def _unsettled_window(spec, motion, settings, xs, ys, x, y, vx, vy, state, dt, r
     n_w = settings.window_periods
     delta = settings.twin_perturbation_m
     xt, yt, vxt, vyt, st = x.copy(), y + orbits.twin_perturbation(x.size, delta), vx.copy(), vy.copy(), state.copy()
+    twin_fac0 = st[4] if st.size > 4 else 0.0
     cap = int(math.ceil(period / rec_dt)) + 8
     per, accs, filtered = [], [], []
     growth, steps, twin_ok = 0.0, 0, True
@@ -489,6 +491,7 @@ def _unsettled_window(spec, motion, settings, xs, ys, x, y, vx, vy, state, dt, r
     chaotic = growth >= settings.twin_growth
     return {"code": kernel.OK, "steps": steps, "periods": n_w, "orbit": "chaotic" if chaotic else "unsettled",
             "twin_growth": growth, "twin_periods": settings.twin_periods, "twin_perturbation_m": delta,
+            "twin_factorisations": int((st[4] if st.size > 4 else 0.0) - twin_fac0),
             "percentile": settings.window_percentile, "per_period_acceleration_g": filtered,
             "per_period": per, "summary": orbits.window_summary(per, filtered, settings.window_percentile)}
 
