@@ -41,7 +41,7 @@ class CoupledModes:
     """Natural frequencies [Hz] of the frames (four, ascending; x and y together) without the panels, with
     their static chord stiffness and mass, and with the taut phase's chord (None when not computed); the
     deck's chord matrices [N/m] and the mass added to the frames [kg, total, half on each; 0 unless the
-    deck's ``lump_mass``]."""
+    deck's ``lump_mass``]; the deck they were computed for."""
 
     body_hz: tuple
     static_hz: tuple
@@ -49,6 +49,7 @@ class CoupledModes:
     static_chord_n_m: np.ndarray
     taut_chord_n_m: np.ndarray | None
     panel_mass_kg: float
+    deck: Deck
 
     def table(self) -> pd.DataFrame:
         """One row per mode: the three frequencies and the panels' shifts [Hz]."""
@@ -77,8 +78,8 @@ def coupled_modes(design: Design, taut: bool = True) -> CoupledModes:
     b, p, deck = design.body, design.panel, design.deck
     k1, k2 = (b.k1x, b.k1y), (b.k2x, b.k2y)
     body = frames_with_chord_modes_hz(b.m1, b.m2, k1, k2)
-    mass = deck.panel_mass_kg(p) * deck.n_panels if deck.lump_mass else 0.0  # as Design.effective_body
-    added = (0.5 * mass, 0.5 * mass)
+    lumped = design.effective_body()  # the evaluation's frames: the deck's mass only with its lump_mass
+    added = (lumped.m1 - b.m1, lumped.m2 - b.m2)
     static_chord = deck_chord(deck, chord_stiffness(p, settings=design.solver))
     static = frames_with_chord_modes_hz(b.m1, b.m2, k1, k2, chord=static_chord, added_mass=added)
     taut_hz = taut_chord = None
@@ -92,4 +93,4 @@ def coupled_modes(design: Design, taut: bool = True) -> CoupledModes:
         x, y = _taut_state(res, p)
         taut_chord = deck_chord(deck, chord_stiffness(p, x, y))
         taut_hz = tuple(frames_with_chord_modes_hz(b.m1, b.m2, k1, k2, chord=taut_chord, added_mass=added))
-    return CoupledModes(tuple(body), tuple(static), taut_hz, static_chord, taut_chord, mass)
+    return CoupledModes(tuple(body), tuple(static), taut_hz, static_chord, taut_chord, sum(added), deck)

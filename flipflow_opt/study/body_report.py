@@ -44,9 +44,10 @@ def _inputs_rows(cfg, body, exciter, calibration, profile) -> list[dict]:
     return rows
 
 
-def _modes_lines(modes, deck) -> list[str]:
+def _modes_lines(modes) -> list[str]:
     if modes is None:
         return []
+    deck = modes.deck
     taut = modes.taut_hz is not None
     return [
         "## Modes with the deck's panels (two-way coupling's linear part)",
@@ -93,7 +94,7 @@ def write_report(stage: Path, *, cfg, body, exciter, calibration, res_rows, acc_
         "",
         markdown_table(res_rows),
         "",
-        *_modes_lines(modes, cfg.machine.build_design().deck if modes is not None else None),
+        *_modes_lines(modes),
         "## Table 3: peak accelerations (x) [g]",
         "",
         f"Largest time-domain |a| while the excitation frequency is near each resonance in the start-up sweep. "
