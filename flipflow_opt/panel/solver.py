@@ -18,7 +18,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +25,7 @@ import numpy as np
 from flipflow_opt._validation import ParameterError, check_int_range, check_positive, check_range
 from flipflow_opt.panel import kernel
 from flipflow_opt.panel.motion import HarmonicEndMotion, SampledEndMotion
+from flipflow_opt.panel.periodicity import PeriodicityCheck
 from flipflow_opt.panel.result import PanelResult, build_result, failed_result
 from flipflow_opt.panel.spec import PanelSpec
 from flipflow_opt.panel.static import newton_static
@@ -349,10 +349,7 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     dummy1 = np.zeros(1)
     dummy2 = np.zeros((1, 1))
     no_record = (False, 1.0, dummy1, dummy2, dummy2, dummy2, dummy2, dummy2, dummy2, dummy1, dummy1)
-    periods = range(1, settings.max_period + 1)
-    snaps = deque(maxlen=settings.max_period + 1)
-    passes = dict.fromkeys(periods, 0)
-    err_prev = dict.fromkeys(periods)
+    check = PeriodicityCheck(settings.max_period, settings.steady_tol, settings.confirm, np.concatenate([xs, ys]))
     converged, multiple, steps, k = False, None, 0, 0
     fixed = settings.n_cycles
     cap_cycles = fixed if fixed is not None else settings.max_cycles
@@ -379,35 +376,11 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
         dt = period / int(round(period / (state[1] if state[1] > 0 else dt)))  # keeps any halving
         if fixed is not None:
             continue
-        snap = np.concatenate([x, y, vx * period, vy * period])
-        snaps.append(snap)
+        check.add(np.concatenate([x, y, vx * period, vy * period]))
         if k * period <= ramp_T + period or k < settings.min_cycles:
             continue
-        scale = max(np.max(np.abs(snap[: 2 * x.size] - np.concatenate([xs, ys]))), 1e-12)
-        scale_v = max(np.max(np.abs(snap[2 * x.size:])), 1e-12)
-        errs = {}
-        for m in periods:
-            if len(snaps) > m:
-                d = snap - snaps[-1 - m]
-                errs[m] = max(np.max(np.abs(d[: 2 * x.size])) / scale, np.max(np.abs(d[2 * x.size:])) / scale_v)
-        oks = {}
-        for m, err in errs.items():
-            prev = err_prev[m]
-            # a contracting difference (ratio rho) is still err·rho/(1 − rho) away from the limit cycle
-            rho = err / prev if prev else 0.0
-            tail = err * rho / (1.0 - rho) if rho < 1.0 else np.inf
-            oks[m] = err < settings.steady_tol and tail < settings.steady_tol
-        for m in errs:
-            # the difference over a divisor of m still shrinking: the state is closing in on that shorter orbit
-            if oks[m] and any(m % d == 0 and err_prev[d] and errs[d] < 0.95 * err_prev[d]
-                              for d in range(1, m) if d in errs):
-                oks[m] = False
-            passes[m] = passes[m] + 1 if oks[m] else 0
-            err_prev[m] = errs[m]
-        for m in periods:
-            if passes[m] >= settings.confirm:
-                converged, multiple = True, m
-                break
+        if check.check():
+            converged, multiple = True, check.multiple
     # recorded periods: samples at record_hz (or every step if coarser), raw peaks over every step
     rec_dt = max(1.0 / settings.record_hz, dt)
     rec_dt = period / math.ceil(period / rec_dt)
