@@ -28,6 +28,7 @@ import pandas as pd
 from flipflow_opt._validation import ParameterError, check_positive
 from flipflow_opt.body.params import Exciter, ScreenBody
 from flipflow_opt.body.steady import G0
+from flipflow_opt.body.sweep import frame_values
 from flipflow_opt.panel._jit import njit
 
 #: entries of the frame state: positions at step n, then velocities at n − ½
@@ -38,17 +39,9 @@ PARAMS = ("m1", "m2", "k1x", "r1x", "k2x", "r2x", "k1y", "r1y", "k2y", "r2y", "m
 
 def frame_parameters(body: ScreenBody, exciter: Exciter) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(prm, k_i, tau_i)``: the parameters :data:`PARAMS` and the x shear spring's Maxwell cells (stiffness
-    [N/m], relaxation time [s]; empty for a Kelvin–Voigt spring), as in the CasADi sweep
-    (:func:`flipflow_opt.body.sweep.sweep_parameters`: with cells, ``K_static`` and no viscous ``r2x``)."""
-    if body.shear_x is not None:
-        cells = body.shear_spring("x").maxwell_cells()
-        k2s, r2 = cells.static_stiffness, 0.0
-        k_i, tau_i = np.asarray(cells.k_i, float), np.asarray(cells.tau_i, float)
-    else:
-        k2s, r2, k_i, tau_i = body.k2x, body.r2x, np.zeros(0), np.zeros(0)
-    prm = np.array([body.m1, body.m2, body.k1x, body.r1x, k2s, r2, body.k1y, body.r1y, body.k2y, body.r2y,
-                    exciter.m0e or 0.0, exciter.force_n or 0.0], dtype=float)
-    return prm, k_i, tau_i
+    [N/m], relaxation time [s]; empty for a Kelvin–Voigt spring), the CasADi sweep's own
+    (:func:`flipflow_opt.body.sweep.frame_values`: with cells, ``K_static`` and no viscous ``r2x``)."""
+    return frame_values(body, exciter)
 
 
 @njit
@@ -84,32 +77,49 @@ def _solve_direction(m1, m2, ra, rb, v1, v2, g1, g2, h):
 
 
 @njit
-def frame_step(s, q, prm, k_i, tau_i, f, h):
-    """One step ``h`` [s] of the frames in place: ``s`` (:data:`STATE`, positions at ``t_n``, velocities at
-    ``t_{n−½}`` → ``t_{n+1}``, ``t_{n+½}``), ``q`` the cells' damper elongations at ``t_n`` → ``t_{n+1}``, and
-    ``f = (F_x1, F_y1, F_x2, F_y2)`` every force on the frames at ``t_n`` other than their springs and dampers
-    (the exciter, the panels' end forces) [N]."""
-    m1, m2, k1x, r1x, k2x, r2x, k1y, r1y, k2y, r2y = (prm[0], prm[1], prm[2], prm[3], prm[4], prm[5], prm[6],
-                                                      prm[7], prm[8], prm[9])
+def spring_forces(s, q, prm, k_i):
+    """The springs' forces ``(on x1, on x2, on y1, on y2)`` [N] at the positions of ``s`` (:data:`STATE`), the
+    Maxwell cells' damper elongations ``q`` included."""
+    k1x, k2x, k1y, k2y = prm[2], prm[4], prm[6], prm[8]
     u = s[0] - s[1]
     fc = 0.0
     for i in range(k_i.size):
         fc += k_i[i] * (u - q[i])
     fs = k2x * u + fc
-    gx1 = f[0] - k1x * s[0] - fs
-    gx2 = f[2] + fs
     fsy = k2y * (s[2] - s[3])
-    gy1 = f[1] - k1y * s[2] - fsy
-    gy2 = f[3] + fsy
-    s[4], s[5] = _solve_direction(m1, m2, r1x, r2x, s[4], s[5], gx1, gx2, h)
-    s[6], s[7] = _solve_direction(m1, m2, r1y, r2y, s[6], s[7], gy1, gy2, h)
-    for j in range(4):
-        s[j] += h * s[4 + j]
-    u1 = s[0] - s[1]
-    for i in range(k_i.size):  # exact for u linear over the step
+    return -k1x * s[0] - fs, fs, -k1y * s[2] - fsy, fsy
+
+
+@njit
+def update_cells(q, k_i, tau_i, u, u1, h):
+    """Each Maxwell cell ``r_i·q̇_i = k_i·(u − q_i)`` over a step ``h`` [s], exactly for ``u`` linear from ``u`` to
+    ``u1``, in place of ``q``; returns the cells' dissipation over the step [J], ``h·Σ k_i·(ū − q̄_i)²/τ_i`` at
+    the step's midpoint."""
+    diss = 0.0
+    for i in range(k_i.size):
         a = math.exp(-h / tau_i[i])
         b = 1.0 - tau_i[i] / h * (1.0 - a)
-        q[i] = a * q[i] + (1.0 - a) * u + (u1 - u) * b
+        q_new = a * q[i] + (1.0 - a) * u + (u1 - u) * b
+        w = 0.5 * (u + u1) - 0.5 * (q[i] + q_new)
+        diss += h * k_i[i] * w * w / tau_i[i]
+        q[i] = q_new
+    return diss
+
+
+@njit
+def frame_step(s, q, prm, k_i, tau_i, f, h):
+    """One step ``h`` [s] of the frames in place: ``s`` (:data:`STATE`, positions at ``t_n``, velocities at
+    ``t_{n−½}`` → ``t_{n+1}``, ``t_{n+½}``), ``q`` the cells' damper elongations at ``t_n`` → ``t_{n+1}``, and
+    ``f = (F_x1, F_y1, F_x2, F_y2)`` every force on the frames at ``t_n`` other than their springs and dampers
+    (the exciter, the panels' end forces) [N]."""
+    m1, m2, r1x, r2x, r1y, r2y = prm[0], prm[1], prm[3], prm[5], prm[7], prm[9]
+    u = s[0] - s[1]
+    gx1, gx2, gy1, gy2 = spring_forces(s, q, prm, k_i)
+    s[4], s[5] = _solve_direction(m1, m2, r1x, r2x, s[4], s[5], gx1 + f[0], gx2 + f[2], h)
+    s[6], s[7] = _solve_direction(m1, m2, r1y, r2y, s[6], s[7], gy1 + f[1], gy2 + f[3], h)
+    for j in range(4):
+        s[j] += h * s[4 + j]
+    update_cells(q, k_i, tau_i, u, s[0] - s[1], h)
 
 
 @njit

@@ -90,17 +90,27 @@ def sweep_model(n_cells: int, profile_kind: str, n_out: int, rtol: float = 1e-8,
     return integ, rhs, rhs.map(n_out)
 
 
-def sweep_parameters(body: ScreenBody, exciter: Exciter, profile, duration_s: float):
-    """Numeric ``(p, n_cells)`` of the sweep graph for a body, exciter, profile and duration [s]."""
-    shear = body.shear_spring("x")
+def frame_values(body: ScreenBody, exciter: Exciter) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(values, k_i, tau_i)``: the frames' twelve numbers ``m1, m2, k1x, r1x, k2x, r2x, k1y, r1y, k2y, r2y, m0e,
+    F`` and the x shear spring's Maxwell cells (stiffness [N/m], relaxation time [s]; empty for a Kelvin–Voigt
+    spring). With cells, ``k2x`` is the static stiffness and there is no viscous ``r2x``. Shared by the CasADi
+    sweep and the explicit frame stepping (:mod:`flipflow_opt.body.stepping`)."""
     if body.shear_x is not None:
-        cells: GeneralizedMaxwellSpring = shear.maxwell_cells()
-        k2s, r2, k_i, tau_i = cells.static_stiffness, 0.0, np.asarray(cells.k_i), cells.tau_i
+        cells: GeneralizedMaxwellSpring = body.shear_spring("x").maxwell_cells()
+        k2s, r2 = cells.static_stiffness, 0.0
+        k_i, tau_i = np.asarray(cells.k_i, float), np.asarray(cells.tau_i, float)
     else:
         k2s, r2, k_i, tau_i = body.k2x, body.r2x, np.zeros(0), np.zeros(0)
-    base = [body.m1, body.m2, body.k1x, body.r1x, k2s, r2, body.k1y, body.r1y, body.k2y, body.r2y,
-            exciter.m0e or 0.0, exciter.force_n or 0.0, *profile.params, duration_s]
-    return np.concatenate([np.asarray(base, dtype=float), k_i, tau_i]), len(k_i)
+    values = np.array([body.m1, body.m2, body.k1x, body.r1x, k2s, r2, body.k1y, body.r1y, body.k2y, body.r2y,
+                       exciter.m0e or 0.0, exciter.force_n or 0.0], dtype=float)
+    return values, k_i, tau_i
+
+
+def sweep_parameters(body: ScreenBody, exciter: Exciter, profile, duration_s: float):
+    """Numeric ``(p, n_cells)`` of the sweep graph for a body, exciter, profile and duration [s]."""
+    values, k_i, tau_i = frame_values(body, exciter)
+    base = np.concatenate([values, np.asarray([*profile.params, duration_s], dtype=float)])
+    return np.concatenate([base, k_i, tau_i]), len(k_i)
 
 
 def _steady_initial_state(body, exciter, profile, n_cells, p):
