@@ -113,6 +113,7 @@ def _normal_inverse(jac: np.ndarray) -> tuple[np.ndarray | None, float]:
 
 
 def _correlation(m: np.ndarray) -> np.ndarray:
+    m = 0.5 * (m + m.T)  # a covariance from matrix products is symmetric only to rounding
     sd = np.sqrt(np.diag(m))
     with np.errstate(divide="ignore", invalid="ignore"):
         c = m / np.outer(sd, sd)
