@@ -54,3 +54,23 @@ def test_the_taut_phase_of_a_cycle_stiffens_the_chord():
     assert m.taut_hz[2] > m.static_hz[2] > m.body_hz[2]
     t = m.table()
     assert list(t["mode"]) == [1, 2, 3, 4] and (t["static_shift_hz"] >= -1e-9).all()
+
+
+def test_consistent_strip_inertia_keeps_the_mass_and_moves_it_between_the_frames():
+    """The strips carried as their ends' interpolation: the total mass is unchanged (δM sums to zero), the
+    diagonal loses about a sixth of the strips' mass (M/3 instead of M/2 on each frame) to the coupling; a
+    diagonal coupling is the same as added masses."""
+    from flipflow_opt.body.modes import frames_with_chord_modes_hz
+    from flipflow_opt.pipeline.coupled_modes import strip_mass_coupling
+
+    d = Design.from_paper()
+    dm = strip_mass_coupling(d)
+    total = d.deck.width_m * d.deck.n_panels * d.panel.mass_per_area * d.panel.reference_length_m
+    assert dm.sum() == pytest.approx(0.0, abs=1e-12 * total)
+    assert dm[0, 1] == pytest.approx(total / 6, rel=0.01) and dm[0, 0] == pytest.approx(-total / 6, rel=0.01)
+    b = d.body
+    a = frames_with_chord_modes_hz(b.m1, b.m2, (b.k1x, b.k1y), (b.k2x, b.k2y), added_mass=(1.5, 0.7))
+    c = frames_with_chord_modes_hz(b.m1, b.m2, (b.k1x, b.k1y), (b.k2x, b.k2y), mass_coupling=[[1.5, 0], [0, 0.7]])
+    assert np.allclose(a, c, rtol=1e-12)
+    with pytest.raises(ValueError, match="mass_coupling"):
+        frames_with_chord_modes_hz(b.m1, b.m2, (b.k1x, b.k1y), (b.k2x, b.k2y), mass_coupling=[[0, 1], [2, 0]])

@@ -29,10 +29,13 @@ def undamped_modes_hz(m1: float, m2: float, k1: float, k2: float) -> tuple[float
 
 
 def frames_with_chord_modes_hz(m1: float, m2: float, k1: tuple[float, float], k2: tuple[float, float],
-                               chord=None, added_mass: tuple[float, float] = (0.0, 0.0)) -> np.ndarray:
+                               chord=None, added_mass: tuple[float, float] = (0.0, 0.0),
+                               mass_coupling=None) -> np.ndarray:
     """Natural frequencies [Hz] of the two frames in x and y together (dofs ``x1, y1, x2, y2``) with a spring
     ``chord`` (2 × 2 [N/m], rows and columns x, y: the force on frame 2 changes by ``−chord·(u2 − u1)``) between
     them beside the shear springs, and ``added_mass`` [kg] on frames 1 and 2; ascending, four values.
+    ``mass_coupling`` (2 × 2 [kg], frames 1 and 2, the same in x and y) is added to the frames' mass matrix
+    besides: a body carried between the frames, as a panel whose inertia follows its ends' interpolation.
 
     ``k1 = (k1x, k1y)`` and ``k2 = (k2x, k2y)`` are the isolation and shear springs. Without a chord the x and
     y pairs are those of :func:`undamped_modes_hz`. A chord with cross terms (a sagging panel, the follower
@@ -50,6 +53,13 @@ def frames_with_chord_modes_hz(m1: float, m2: float, k1: tuple[float, float], k2
     k_sh = np.diag(k2) + c
     k = np.block([[k_iso + k_sh, -k_sh], [-k_sh, k_sh]])
     m = np.diag([m1 + ma, m1 + ma, m2 + mb, m2 + mb])
+    if mass_coupling is not None:
+        mc = np.asarray(mass_coupling, dtype=float)
+        if mc.shape != (2, 2) or not np.all(np.isfinite(mc)) or mc[0, 1] != mc[1, 0]:
+            raise ParameterError("mass_coupling", mass_coupling, "a finite symmetric 2 × 2 mass [kg]")
+        m = m + np.kron(mc, np.eye(2))
+        if np.any(np.linalg.eigvalsh(m) <= 0):
+            raise ParameterError("mass_coupling", mass_coupling, "a coupling that leaves the mass matrix positive")
     a = np.linalg.solve(m, k)
     if np.allclose(k, k.T, rtol=0.0, atol=1e-12 * np.abs(k).max()):
         w2 = np.linalg.eigvals(a).real

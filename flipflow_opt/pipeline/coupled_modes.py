@@ -6,6 +6,10 @@ Each panel is a spring between the fixed and the floating frame: its chord stiff
 ``S = diag(−1, 1)``: its cross terms change sign, so an alternating deck cancels them). Mass is added as the
 evaluation adds it: none by default (Table 2's frame masses were measured with the panels on, so adding them
 would count them twice), the panels' and the material's, half on each frame, with the deck's ``lump_mass``.
+With ``inertia = "consistent"`` the panels' own mass is carried as the coupled deck carries it in its
+quasi-static limit (:mod:`flipflow_opt.pipeline.coupled`): each strip's nodes follow the straight
+interpolation of its ends, so its mass couples the frames (``M_LL, M_LR, M_RR`` of the interpolation, about
+``M/3, M/6, M/3``) instead of sitting half on each (:func:`strip_mass_coupling`).
 The frames' modes then come from
 :func:`flipflow_opt.body.modes.frames_with_chord_modes_hz`, with the chord at the static state and, when
 asked, at the steady cycle's taut phase (the recorded instant of the largest horizontal end force).
@@ -21,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from flipflow_opt._validation import ParameterError
 from flipflow_opt.body.modes import frames_with_chord_modes_hz
 from flipflow_opt.panel.chord import chord_stiffness, end_forces
 from flipflow_opt.pipeline.deck import Deck
@@ -71,17 +76,38 @@ def _taut_state(result, spec):
     return xs[i], ys[i]
 
 
-def coupled_modes(design: Design, taut: bool = True) -> CoupledModes:
+def strip_mass_coupling(design: Design) -> np.ndarray:
+    """The change of the frames' mass matrix [kg] (2 × 2, frames 1 and 2, each direction) when the deck's strips
+    are carried as interpolated between their ends rather than half on each frame: ``Σ_s c_s·(M_s − m_s/2·I)``
+    with ``M_s`` the strip's node masses (the panel kernel's ``ρ·t·l0`` per node, the end nodes on the beams)
+    projected on its ends' interpolation ``(1 − s, s)`` and ``c_s`` its width × count; symmetric in the ends, so
+    both orientations give the same."""
+    p, deck = design.panel, design.deck
+    n = p.n_elements
+    m_node = p.mass_per_area * p.reference_length_m / n
+    s = np.arange(n + 1) / n
+    w = np.column_stack([1.0 - s, s])
+    consistent = m_node * (w.T @ w)
+    lumped = 0.5 * m_node * (n + 1) * np.eye(2)
+    return deck.width_m * deck.n_panels * (consistent - lumped)
+
+
+def coupled_modes(design: Design, taut: bool = True, inertia: str = "lumped") -> CoupledModes:
     """The frames' modes with the deck's panels (module docstring). ``taut`` runs the design's steady panel
     cycle (one ``evaluate``'s panel run) for the taut phase's chord; ``taut = False`` gives the static one only.
+    ``inertia``: ``"lumped"`` (the frames' masses as the one-way evaluation has them) or ``"consistent"`` (the
+    strips' mass between the frames as the coupled deck carries it, :func:`strip_mass_coupling`).
     """
+    if inertia not in ("lumped", "consistent"):
+        raise ParameterError("inertia", inertia, "'lumped' or 'consistent'")
     b, p, deck = design.body, design.panel, design.deck
     k1, k2 = (b.k1x, b.k1y), (b.k2x, b.k2y)
     body = frames_with_chord_modes_hz(b.m1, b.m2, k1, k2)
     lumped = design.effective_body()  # the evaluation's frames: the deck's mass only with its lump_mass
     added = (lumped.m1 - b.m1, lumped.m2 - b.m2)
     static_chord = deck_chord(deck, chord_stiffness(p, settings=design.solver))
-    static = frames_with_chord_modes_hz(b.m1, b.m2, k1, k2, chord=static_chord, added_mass=added)
+    mc = strip_mass_coupling(design) if inertia == "consistent" else None
+    static = frames_with_chord_modes_hz(b.m1, b.m2, k1, k2, chord=static_chord, added_mass=added, mass_coupling=mc)
     taut_hz = taut_chord = None
     if taut:
         from flipflow_opt.pipeline.evaluation import evaluate_with_panel
@@ -92,5 +118,6 @@ def coupled_modes(design: Design, taut: bool = True) -> CoupledModes:
                                      "no taut phase to linearise at; use taut=False")
         x, y = _taut_state(res, p)
         taut_chord = deck_chord(deck, chord_stiffness(p, x, y))
-        taut_hz = tuple(frames_with_chord_modes_hz(b.m1, b.m2, k1, k2, chord=taut_chord, added_mass=added))
+        taut_hz = tuple(frames_with_chord_modes_hz(b.m1, b.m2, k1, k2, chord=taut_chord, added_mass=added,
+                                                   mass_coupling=mc))
     return CoupledModes(tuple(body), tuple(static), taut_hz, static_chord, taut_chord, sum(added), deck)
