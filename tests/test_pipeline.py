@@ -26,10 +26,17 @@ def test_paper_design_evaluates_to_finite_metrics():
     rec = evaluate(Design.from_paper())
     assert rec["status"] == "ok"
     assert list(rec) == list(METRICS)
+    # the one-way path runs one orientation and no coupled run-up: those figures are None, stated
+    one_way_none = {k for k in METRICS if k.startswith("panel_floating_to_fixed_")} | set(ev.BEAM_METRICS) | set(
+        ev.RUNUP_METRICS)
     for k, v in rec.items():
-        if k in ("status", "panel_converged", "panel_period_multiple", "panel_orbit"):
+        if k in ("status", "panel_converged", "panel_period_multiple", "panel_orbit", "coupling"):
+            continue
+        if k in one_way_none:
+            assert v is None, k
             continue
         assert v is not None and math.isfinite(v), k
+    assert rec["coupling"] == "one-way"
     assert rec["panel_edge_stress_pa"] >= rec["panel_mid_stress_pa"] > 0
     assert rec["panel_orbit"] == f"period-{rec['panel_period_multiple']}"
     assert rec["r1x_n_s_m"] == pytest.approx(10.0 * rec["r2x_n_s_m"])

@@ -17,17 +17,28 @@ from flipflow_opt.pipeline.deck import Deck
 class StartupSettings:
     """Start-up sweep of the ``startup_max_displacement_m`` metric: a linear ramp from rest to the
     operating frequency at ``ramp_rate_hz_s`` [Hz/s] (default the paper's 25 Hz in 6 s), sampled at
-    ``sample_hz``; the resonance window is ``±rel_band`` around the first undamped mode."""
+    ``sample_hz``; the resonance window is ``±rel_band`` around the first undamped mode. ``with_panels``
+    also runs the start-up with the deck's panels attached (:func:`flipflow_opt.pipeline.coupled_runup.
+    simulate_coupled_runup`: ``startup_coupled_max_displacement_m``, ``startup_panel_max_stress_pa``; about
+    1.5 × a coupled steady state's cost)."""
 
     ramp_rate_hz_s: float = 25.0 / 6.0
     sample_hz: float = 1000.0
     rel_band: float = 0.25
     enabled: bool = True
+    with_panels: bool = False
 
     def __post_init__(self):
         check_positive("ramp_rate_hz_s", self.ramp_rate_hz_s)
         check_positive("sample_hz", self.sample_hz)
         check_positive("rel_band", self.rel_band)
+        for name in ("enabled", "with_panels"):
+            if not isinstance(getattr(self, name), bool):
+                raise ParameterError(name, getattr(self, name), "True or False")
+
+
+#: the ways the panels and the frames interact (:attr:`Design.coupling`)
+COUPLINGS = ("one-way", "two-way")
 
 
 @dataclass(frozen=True)
@@ -52,6 +63,11 @@ class Design:
         The panels on the machine: their number, width, orientations and whether their mass is lumped onto
         the frames (:class:`~flipflow_opt.pipeline.deck.Deck`; it took over ``lump_panel_mass``, ``n_panels``
         and ``PanelSpec.width_m``, and naming those here raises an error that says so).
+    coupling : {"one-way", "two-way"}
+        ``"one-way"`` (the default until the machine is recalibrated on the coupled model): the body's steady
+        response prescribes the panel's end motion and the panel does not load the frames; ``"two-way"``: the
+        frames and one strip per panel orientation integrated together, the panels' end forces on the beams
+        (:func:`flipflow_opt.pipeline.coupled.simulate_coupled`).
     """
 
     body: ScreenBody
@@ -61,6 +77,7 @@ class Design:
     solver: SolverSettings = field(default_factory=SolverSettings)
     startup: StartupSettings = field(default_factory=StartupSettings)
     deck: Deck = field(default_factory=Deck)
+    coupling: str = "one-way"
     lump_panel_mass: InitVar[bool | None] = None
     n_panels: InitVar[int | None] = None
 
@@ -74,6 +91,8 @@ class Design:
             if not isinstance(getattr(self, name), cls):
                 raise ParameterError(name, getattr(self, name), f"a {cls.__name__}")
         check_positive("operating_hz", self.operating_hz)
+        if self.coupling not in COUPLINGS:
+            raise ParameterError("coupling", self.coupling, f"one of {list(COUPLINGS)}")
 
     @property
     def load_pa(self) -> float:

@@ -18,6 +18,7 @@ from flipflow_opt.body.steady import G0, steady_response
 from flipflow_opt.body.sweep import simulate_sweep
 from flipflow_opt.panel.motion import HarmonicEndMotion
 from flipflow_opt.panel.solver import simulate_panel
+from flipflow_opt.pipeline.deck import ORIENTATIONS
 from flipflow_opt.pipeline.design import Design
 
 PANEL_METRICS = (
@@ -31,11 +32,23 @@ BODY_METRICS = (
     "shear_spring_power_w", "isolation_spring_power_w", "r1x_n_s_m", "r2x_n_s_m", "shear_loss_factor_x",
     "transmitted_force_n", "startup_max_displacement_m", "resonance_margin_hz", "antiresonance_margin_hz",
 )
-METRICS = PANEL_METRICS + BODY_METRICS + ("status",)
+#: per panel orientation, the panel peaks (two-way: each orientation's strip; one-way: the one strip it runs, the
+#: fixed→floating one, and None for the other)
+ORIENTATION_METRICS = tuple(f"panel_{o}_{k.removeprefix('panel_')}" for o in ORIENTATIONS for k in (
+    "panel_max_displacement_m", "panel_max_deflection_m", "panel_max_velocity_m_s", "panel_max_acceleration_g",
+    "panel_max_acceleration_raw_g", "panel_max_stress_pa", "panel_mid_stress_pa", "panel_edge_stress_pa",
+    "panel_stress_range_pa"))
+#: the worst beam of each frame: the peak magnitude and the largest peak-to-peak of the panels' force on it (two-way)
+BEAM_METRICS = ("fixed_beam_reaction_peak_n", "fixed_beam_reaction_range_n", "floating_beam_reaction_peak_n",
+                "floating_beam_reaction_range_n")
+#: the start-up with the panels attached (``StartupSettings.with_panels``; None otherwise)
+RUNUP_METRICS = ("startup_coupled_max_displacement_m", "startup_panel_max_stress_pa")
+METRICS = (PANEL_METRICS + BODY_METRICS + ORIENTATION_METRICS + BEAM_METRICS + RUNUP_METRICS
+           + ("coupling", "status"))
 #: Numeric metrics (what constraints and calibration targets may name).
 NUMERIC_METRICS = tuple(m for m in METRICS
                         if m not in ("status", "panel_converged", "panel_period_multiple", "panel_orbit",
-                                     "panel_n_elements"))
+                                     "panel_n_elements", "coupling"))
 
 _PANEL_KEYS = {
     "panel_max_displacement_m": "max_displacement_m", "panel_max_deflection_m": "max_deflection_m",
@@ -141,12 +154,16 @@ def evaluate_with_panel(design: Design):
     failed before or in the panel run), for callers that need its distributions as well."""
     if not isinstance(design, Design):
         raise TypeError(f"evaluate() takes a Design, got {type(design).__name__}")
+    if design.coupling == "two-way":
+        rec, coupled = evaluate_coupled(design)
+        return rec, (None if coupled is None or not coupled.ok else coupled.panels[worst_orientation(coupled)])
     try:
         body, r, motion = end_motion(design)
         rec = {m: None for m in METRICS}
         rec.update(body_metrics(design, body, r))
         rec["startup_max_displacement_m"] = (startup_max_displacement(design, body) if design.startup.enabled
                                              else None)
+        rec.update(runup_metrics(design))
         res = simulate_panel(design.panel, motion, design.solver)
     except Exception as err:  # noqa: BLE001 - any failure of the models is a failed design
         return _failed(f"{type(err).__name__}: {err}".splitlines()[0] + _where(err)), None
@@ -154,10 +171,69 @@ def evaluate_with_panel(design: Design):
         return _failed(res.status.removeprefix("failed: ")), res
     for name, key in _PANEL_KEYS.items():
         rec[name] = float(res.summary[key])
+        rec[f"panel_fixed_to_floating_{name.removeprefix('panel_')}"] = rec[name]
     rec["panel_converged"] = bool(res.converged)
     rec["panel_period_multiple"] = res.period_multiple
     rec["panel_orbit"] = res.orbit
     rec["panel_n_elements"] = design.panel.n_elements
+    rec["coupling"] = "one-way"
+    rec["status"] = "ok"
+    return rec, res
+
+
+def runup_metrics(design: Design) -> dict:
+    """The coupled run-up's metrics (:data:`RUNUP_METRICS`) when ``design.startup.with_panels``, else None; a failed
+    run-up fails the evaluation (raises)."""
+    if not design.startup.with_panels:
+        return dict.fromkeys(RUNUP_METRICS)
+    from flipflow_opt.pipeline.coupled_runup import simulate_coupled_runup
+
+    out = simulate_coupled_runup(design)
+    if out["status"] != "ok":
+        raise FloatingPointError(out["status"])
+    return {k: out[k] for k in RUNUP_METRICS}
+
+
+def worst_orientation(coupled) -> str:
+    """The orientation whose strip has the highest filtered peak acceleration (the headline's strip)."""
+    return max(coupled.panels, key=lambda o: coupled.panels[o].summary["max_acceleration_g"])
+
+
+def evaluate_coupled(design: Design):
+    """:func:`evaluate` of ``design.coupling = "two-way"``, with the
+    :class:`~flipflow_opt.pipeline.coupled.CoupledResult` (None when it failed before the coupled run).
+
+    The frame metrics come from the coupled run's fundamental (the body's rubber and ground figures with the
+    frames' coupled amplitudes), the panel metrics per orientation from each strip, the headline ``panel_max_*``
+    from the screen's worst case (the larger of the orientations, each figure on its own), and the beam metrics
+    from the panels' forces on the beams (:func:`~flipflow_opt.pipeline.coupled.beam_metrics`). The start-up
+    figure is the body's own sweep's; with ``startup.with_panels`` the coupled run-up's are added
+    (:func:`runup_metrics`)."""
+    from flipflow_opt.pipeline.coupled import beam_metrics, simulate_coupled
+
+    try:
+        body = design.effective_body()
+        res = simulate_coupled(design)
+        rec = {m: None for m in METRICS}
+        if res.ok:
+            rec.update(body_metrics(design, body, res.harmonics))
+            rec["startup_max_displacement_m"] = (startup_max_displacement(design, body) if design.startup.enabled
+                                                 else None)
+            rec.update(runup_metrics(design))
+    except Exception as err:  # noqa: BLE001 - any failure of the models is a failed design
+        return _failed(f"{type(err).__name__}: {err}".splitlines()[0] + _where(err)), None
+    if not res.ok:
+        return _failed(res.status.removeprefix("failed: ")), res
+    for name, key in _PANEL_KEYS.items():
+        for o, p in res.panels.items():
+            rec[f"panel_{o}_{name.removeprefix('panel_')}"] = float(p.summary[key])
+        rec[name] = max(float(p.summary[key]) for p in res.panels.values())
+    rec.update(beam_metrics(res.beams))
+    rec["panel_converged"] = bool(res.converged)
+    rec["panel_period_multiple"] = res.period_multiple
+    rec["panel_orbit"] = res.orbit
+    rec["panel_n_elements"] = design.panel.n_elements
+    rec["coupling"] = "two-way"
     rec["status"] = "ok"
     return rec, res
 

@@ -120,8 +120,13 @@ def model_confidence(record: dict) -> list[str]:
             f" (not the mesh-converged default of {_CONVERGED_ELEMENTS}: check its convergence, docs/panel.md, "
             "mesh study)."),
         f"- Orbit at the optimum: {record.get('panel_orbit')}.",
-        "- Coupling: one-way — the panels are driven by the frames' motion but do not load them (a two-way "
-        "coupled deck is open work), so damping lowers the panel acceleration far more than in the paper.",
+        ("- Coupling: two-way — the frames and the deck's panels integrated together, the panels' end forces on "
+         "the beams (docs/coupled.md); the machine was calibrated one-way, so absolute figures wait for its "
+         "recalibration." if record.get("coupling") == "two-way" else
+         "- Coupling: one-way — the panels are driven by the frames' motion but do not load them; the two-way "
+         "deck (`coupling = \"two-way\"`) gives 19.0 g against 35.3 g at the calibrated point, and neither "
+         "reproduces the paper's weak dependence of the panel acceleration on damping with this calibrated "
+         "machine (docs/coupled.md)."),
         "- Machine: calibrated on the panel figures with an eccentric moment 3.75 × the body study's "
         "(docs/pipeline.md): not yet one consistent machine.",
     ]

@@ -213,6 +213,20 @@ class DeckConfig(ConfigModel):
         return {k: v for k, v in self if v is not None}
 
 
+class StartupConfig(ConfigModel):
+    """``[machine.startup]``: overrides of :class:`~flipflow_opt.pipeline.design.StartupSettings` (the start-up
+    sweep; ``with_panels`` adds the coupled run-up's metrics)."""
+
+    ramp_rate_hz_s: float | None = Field(default=None, gt=0.0)
+    rel_band: float | None = Field(default=None, gt=0.0)
+    enabled: bool | None = None
+    with_panels: bool | None = None
+
+    def overrides(self) -> dict:
+        """The fields that are set."""
+        return {k: v for k, v in self if v is not None}
+
+
 class MachineConfig(ConfigModel):
     """``[machine]``: the physical design; defaults are the paper's machine (``Design.from_paper()``:
     Table 2, ξ = 0.1, z = 10 at the steady working condition, the calibrated panel and exciter)."""
@@ -223,6 +237,8 @@ class MachineConfig(ConfigModel):
     solver: SolverConfig = SolverConfig()
     deck: DeckConfig = DeckConfig()
     operating_hz: float | None = Field(default=None, gt=0.0)
+    coupling: Literal["one-way", "two-way"] | None = None
+    startup: StartupConfig | None = None
 
     @model_validator(mode="before")
     @classmethod
@@ -262,6 +278,12 @@ class MachineConfig(ConfigModel):
         kw = {"body": body, "exciter": exciter, "panel": panel, "solver": solver, "deck": deck}
         if self.operating_hz is not None:
             kw["operating_hz"] = self.operating_hz
+        if self.coupling is not None:
+            kw["coupling"] = self.coupling
+        if self.startup is not None:
+            from flipflow_opt.pipeline.design import StartupSettings
+
+            kw["startup"] = with_key_prefix("machine.startup", lambda: StartupSettings(**self.startup.overrides()))
         return with_key_prefix("machine", lambda: dataclasses.replace(base, **kw))
 
 

@@ -35,7 +35,7 @@ AFTER_V1 = (("machine", "panel", "left_clamp"), ("machine", "panel", "right_clam
             *(("machine", "solver", k) for k in ("max_period", "window_periods", "window_percentile",
                                                  "twin_periods", "twin_perturbation_m", "twin_growth",
                                                  "formulation", "imex_lag_tol")),
-            ("robustness", "frequency_hz"))
+            ("robustness", "frequency_hz"), ("machine", "coupling"), ("machine", "startup"))
 
 
 def _before_the_deck(d: dict) -> dict:

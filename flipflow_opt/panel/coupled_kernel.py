@@ -1,0 +1,450 @@
+"""The compiled loop of the two-way coupled deck: the two frames and one strip per panel orientation, stepped
+together (:func:`flipflow_opt.pipeline.coupled.simulate_coupled` drives it).
+
+Each strip is the IMEX strip of :mod:`flipflow_opt.panel.implicit` with its end nodes no longer prescribed:
+they ride on the beams. Written over all the strip's nodes, the step is
+
+    ``A·Δv = dt·f + dt·r``
+
+with ``A`` the IMEX matrix (its rows of the end nodes included, and the carrier damping written as the
+symmetric matrix ``c_m·Σ (e_i − w_i)(e_i − w_i)ᵀ``, ``w_i`` the interpolation of the ends at node i — the
+interior rows are the prescribed-end solver's), ``f`` the explicit forces of every node (the end nodes'
+membrane and bending shear, their share of the follower pressure and their weight, and the carrier damping's
+reaction ``c_m·Σ w_i·(v_i − v_carrier,i)``) and ``r`` the forces of the beams on the end nodes. Eliminating the
+interior nodes, ``Δv_i = z₀ − G·Δv_e`` with ``z₀ = A_ii⁻¹·dt·f_i`` and ``G = A_ii⁻¹·A_ie`` (four columns,
+computed once per factorisation), the beams' impulse on the strip is affine in the ends' velocity change:
+
+    ``dt·r = S·Δv_e + b``,  ``S = A_ee − A_ei·G``,  ``b = A_ei·z₀ − dt·f_e``.
+
+The frames' step (:mod:`flipflow_opt.body.stepping`: centred dampers, the exact Maxwell-cell update) takes the
+strips' impulses ``−c_s·P_sᵀ·(S_s·P_s·Δv_f + b_s)`` (``c_s`` = width × count × the coupling factor, ``P_s`` the
+map of the strip's ends onto the frames), so the frames' and the end nodes' velocity changes come out of one
+4 × 4 solve per step; the strips' interior follows. Every internal force of a strip thus has its reaction on
+the beams, momentum is conserved to rounding, and the frames see the panels' static forces only as the
+springs' preload (the frames' coordinates are measured from the installed static state; the static end
+forces are subtracted).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from flipflow_opt.body.stepping import exciter_force, spring_forces, update_cells
+from flipflow_opt.panel import kernel
+from flipflow_opt.panel._jit import njit
+from flipflow_opt.panel.implicit import (
+    NBLK,
+    NEND,
+    assemble,
+    block_cholesky_factor,
+    block_cholesky_substitute,
+    lag_tolerance,
+    save_end_couplings,
+)
+
+#: the end dofs' order: left x, left y, right x, right y; the frames' velocity order: vx1, vx2, vy1, vy2
+END_MAP = {"fixed_to_floating": (0, 2, 1, 3), "floating_to_fixed": (1, 3, 0, 2)}
+#: energy accumulators (:func:`run_coupled`'s ``energy``): exciter work, rubber dissipation (dampers and
+#: Maxwell cells), the beams' work on the strips (per strip weight included), all [J]
+ENERGY = ("exciter_work_j", "rubber_dissipation_j", "beam_work_on_panels_j")
+
+
+def strip_buffers(n_strips: int, n_nodes: int) -> dict:
+    """The per-strip work arrays of :func:`run_coupled`."""
+    n = n_nodes - 1
+    return {"blk": np.zeros((n_strips, n_nodes, NBLK)), "qx": np.zeros((n_strips, n)),
+            "qy": np.zeros((n_strips, n)), "geo": np.zeros((n_strips, kernel.GEO_ROWS, n_nodes)),
+            "ref": np.zeros((n_strips, 4, n)), "endc": np.zeros((n_strips, NEND)),
+            "colx": np.zeros((n_strips, 4, n_nodes)), "coly": np.zeros((n_strips, 4, n_nodes)),
+            "gx": np.zeros((n_strips, 4, n_nodes)), "gy": np.zeros((n_strips, 4, n_nodes)),
+            "smat": np.zeros((n_strips, 4, 4))}
+
+
+@njit
+def _end_columns(prm, dt, endc, colx, coly):
+    """The four columns of ``A_ie`` (interior rows) of the end dofs: the saved element couplings and the
+    carrier damping's ``−dt/2·c_m·w_i``."""
+    n = colx.shape[1] - 1
+    chalf = 0.5 * dt * prm[4] * prm[1]
+    colx[:, :] = 0.0
+    coly[:, :] = 0.0
+    for i in range(1, n):
+        s = i / n
+        colx[0, i] = -chalf * (1.0 - s)
+        coly[1, i] = -chalf * (1.0 - s)
+        colx[2, i] = -chalf * s
+        coly[3, i] = -chalf * s
+    colx[0, 1] += endc[0]
+    coly[0, 1] += endc[2]
+    colx[1, 1] += endc[1]
+    coly[1, 1] += endc[3]
+    colx[2, n - 1] += endc[8]
+    coly[2, n - 1] += endc[9]
+    colx[3, n - 1] += endc[10]
+    coly[3, n - 1] += endc[11]
+    if n > 2:
+        colx[0, 2] += endc[4]
+        coly[0, 2] += endc[6]
+        colx[1, 2] += endc[5]
+        coly[1, 2] += endc[7]
+        colx[2, n - 2] += endc[12]
+        coly[2, n - 2] += endc[13]
+        colx[3, n - 2] += endc[14]
+        coly[3, n - 2] += endc[15]
+
+
+@njit
+def refactor(x, y, prm, dt, blk, qx, qy, geo, ref, endc, tol, colx, coly, gx, gy, smat):
+    """Keep or renew a strip's factor as :func:`flipflow_opt.panel.implicit.lagged_velocity_change` does, and with
+    a new one its end columns, ``G`` and ``S`` (module docstring). Returns False if the matrix is not positive
+    definite."""
+    n = x.size - 1
+    redo = tol <= 0.0 or ref[3, 0] != dt
+    if not redo:
+        eps = ref[3, 2]
+        beyond = 0
+        for e in range(n):
+            cr = ref[0, e] * geo[1, e] - ref[1, e] * geo[0, e]
+            dl = geo[2, e] / ref[2, e] - 1.0
+            beyond |= (abs(cr) > eps) | (abs(dl) > eps) | (cr != cr)
+        if beyond == 0:
+            return True
+    eps = 0.0
+    if tol > 0.0:
+        lmin = geo[2, 0]
+        for e in range(1, n):
+            if geo[2, e] < lmin:
+                lmin = geo[2, e]
+        eps = lag_tolerance(prm, dt, lmin, tol)
+    assemble(x, y, prm, dt, blk, qx, qy, 1.0 + 3.0 * eps)
+    save_end_couplings(blk, endc)
+    # the end rows' own blocks (the factor below touches nodes 1 … n − 1 only) and the carrier's end-end part
+    for a in range(4):
+        for b in range(4):
+            smat[a, b] = 0.0
+    smat[0, 0], smat[0, 1], smat[1, 1] = blk[0, 0], blk[0, 1], blk[0, 2]
+    smat[2, 2], smat[2, 3], smat[3, 3] = blk[n, 0], blk[n, 1], blk[n, 2]
+    chalf = 0.5 * dt * prm[4] * prm[1]
+    sll = slr = srr = 0.0
+    for i in range(1, n):
+        s = i / n
+        sll += (1.0 - s) * (1.0 - s)
+        slr += s * (1.0 - s)
+        srr += s * s
+    for d in range(2):
+        smat[d, d] += chalf * sll
+        smat[2 + d, 2 + d] += chalf * srr
+        smat[d, 2 + d] += chalf * slr
+    for a in range(4):
+        for b in range(a):
+            smat[a, b] = smat[b, a]
+    if not block_cholesky_factor(blk, 1, n):
+        return False
+    _end_columns(prm, dt, endc, colx, coly)
+    for c in range(4):
+        for i in range(n + 1):
+            gx[c, i] = colx[c, i]
+            gy[c, i] = coly[c, i]
+        block_cholesky_substitute(blk, 1, n, gx[c], gy[c])
+    for a in range(4):
+        for b in range(4):
+            acc = 0.0
+            for i in range(1, n):
+                acc += colx[a, i] * gx[b, i] + coly[a, i] * gy[b, i]
+            smat[a, b] -= acc
+    for e in range(n):
+        ref[0, e] = geo[0, e]
+        ref[1, e] = geo[1, e]
+        ref[2, e] = geo[2, e]
+    ref[3, 0] = dt
+    ref[3, 1] += 1.0
+    ref[3, 2] = eps
+    return True
+
+
+@njit
+def end_forces_explicit(x, vx, vy, fx, fy, prm, fe):
+    """The explicit forces of the end nodes ``(F_x,L, F_y,L, F_x,R, F_y,R)`` into ``fe``: the kernel's end-node
+    forces plus the carrier damping's reaction."""
+    n = x.size - 1
+    cm = prm[4] * prm[1]
+    fe[0] = fx[0]
+    fe[1] = fy[0]
+    fe[2] = fx[n]
+    fe[3] = fy[n]
+    if cm > 0.0:
+        dvx = vx[n] - vx[0]
+        dvy = vy[n] - vy[0]
+        for i in range(1, n):
+            s = i / n
+            rx = cm * (vx[i] - (vx[0] + dvx * s))
+            ry = cm * (vy[i] - (vy[0] + dvy * s))
+            fe[0] += (1.0 - s) * rx
+            fe[1] += (1.0 - s) * ry
+            fe[2] += s * rx
+            fe[3] += s * ry
+
+
+@njit
+def _solve4(a, b):
+    """``a·x = b`` (4 × 4, Gaussian elimination with partial pivoting) in place of ``b``; ``a`` is overwritten."""
+    m = 4
+    for k in range(m):
+        p = k
+        for i in range(k + 1, m):
+            if abs(a[i, k]) > abs(a[p, k]):
+                p = i
+        if p != k:
+            for j in range(m):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            b[k], b[p] = b[p], b[k]
+        for i in range(k + 1, m):
+            f = a[i, k] / a[k, k]
+            for j in range(k, m):
+                a[i, j] -= f * a[k, j]
+            b[i] -= f * b[k]
+    for k in range(m - 1, -1, -1):
+        acc = b[k]
+        for j in range(k + 1, m):
+            acc -= a[k, j] * b[j]
+        b[k] = acc / a[k, k]
+
+
+@njit
+def run_coupled(fs, q, fprm, k_i, tau_i, w0, w1, ramp, x, y, vx, vy, prm, emap, cw, fest, offs, state, t_end, dt_base,
+                safety, xs, ys, div_limit, hold_y, blk, qx, qy, geo, ref, endc, colx, coly, gx, gy, smat, energy,
+                record, rec_dt, rec_t, rec_f, rec_q, rec_x, rec_y, rec_vx, rec_vy, rec_ax, rec_ay, rec_r, peak_a,
+                peak_v):
+    """Advance frames and strips from ``state[0]`` to ``t_end`` (module docstring).
+
+    ``fs``: the frames' state (:data:`flipflow_opt.body.stepping.STATE`: positions at t, velocities at t − ½);
+    ``q``: the Maxwell cells'; ``fprm``: :func:`~flipflow_opt.body.stepping.frame_parameters` (masses already less
+    the strips' share); ``w0, w1, ramp``: the exciter's speed [rad/s], rising linearly from ``w0`` to ``w1`` over
+    ``ramp`` [s] (0: constant ``w1``; :func:`flipflow_opt.body.stepping.exciter_phase`). Per strip (first axis):
+    node positions and half-step velocities, ``emap`` (:data:`END_MAP`), ``cw`` (width × count × coupling factor
+    [m]), ``fest`` the static end forces (subtracted from the frames' load), ``offs`` the ends' rest positions
+    ``(x_L, y_L, x_R, y_R)``. ``state`` = [t, dt_prev, n_halvings, min stable step, factorisations]. With
+    ``record``: samples every ``rec_dt`` (frames: positions and centred velocities; strips as
+    :func:`kernel.run_segment`, the end nodes' velocity and acceleration included; ``rec_r``: the force of each
+    strip on its beams per m of width, static part included), per-node peaks, and the :data:`ENERGY` sums.
+    ``hold_y`` holds the frames in y (their y velocity stays 0; for verification). Returns ``(status, steps,
+    n_recorded)``.
+    """
+    ns = x.shape[0]
+    n = x.shape[1] - 1
+    lag_tol = prm[kernel.LAG_TOL]
+    lcollapse = 0.05 * prm[0]
+    m1, m2, r1x, r2x, r1y, r2y = fprm[0], fprm[1], fprm[3], fprm[5], fprm[7], fprm[9]
+    fx = np.empty((ns, n + 1))
+    fy = np.empty((ns, n + 1))
+    zx = np.zeros((ns, n + 1))
+    zy = np.zeros((ns, n + 1))
+    fe = np.zeros((ns, 4))
+    bvec = np.zeros((ns, 4))
+    dve = np.zeros((ns, 4))
+    amat = np.zeros((4, 4))
+    rhs = np.zeros(4)
+    vold = np.zeros(4)
+    fexc = np.zeros(4)
+    mvec = np.array([m1, m2, m1, m2])
+    cmat = np.zeros((4, 4))
+    cmat[0, 0], cmat[0, 1], cmat[1, 0], cmat[1, 1] = r1x + r2x, -r2x, -r2x, r2x
+    cmat[2, 2], cmat[2, 3], cmat[3, 2], cmat[3, 3] = r1y + r2y, -r2y, -r2y, r2y
+    t = state[0]
+    dt_prev = state[1]
+    dt = dt_base
+    steps = 0
+    nrec = 0
+    cap = rec_t.size
+    t_next_rec = t
+    remaining = int(round((t_end - t) / dt))
+    while remaining > 0:
+        dtc = 1e300
+        for s in range(ns):
+            d, lmin = kernel.imex_forces(x[s], y[s], vx[s], vy[s], fx[s], fy[s], prm, geo[s])
+            if lmin < lcollapse:
+                state[0] = t
+                return kernel.COLLAPSED, steps, nrec
+            if not (d > 0.0):
+                state[0] = t
+                return kernel.NONFINITE, steps, nrec
+            if d < dtc:
+                dtc = d
+        if dtc < state[3]:
+            state[3] = dtc
+        while dt > safety * dtc:
+            dt *= 0.5
+            remaining *= 2
+            state[2] += 1
+            if dt < dt_base / 1024.0:
+                state[0] = t
+                return kernel.TOO_MANY_STEPS, steps, nrec
+        dth = 0.5 * (dt_prev + dt)
+        # the strips: factor, z0 (ends held), the affine impulse of the beams S·Δv_e + b
+        for s in range(ns):
+            if not refactor(x[s], y[s], prm, dth, blk[s], qx[s], qy[s], geo[s], ref[s], endc[s], lag_tol, colx[s],
+                            coly[s], gx[s], gy[s], smat[s]):
+                state[0] = t
+                return kernel.NONFINITE, steps, nrec
+            end_forces_explicit(x[s], vx[s], vy[s], fx[s], fy[s], prm, fe[s])
+            for i in range(1, n):
+                zx[s, i] = dth * fx[s, i]
+                zy[s, i] = dth * fy[s, i]
+            block_cholesky_substitute(blk[s], 1, n, zx[s], zy[s])
+            for a in range(4):
+                acc = 0.0
+                for i in range(1, n):
+                    acc += colx[s, a, i] * zx[s, i] + coly[s, a, i] * zy[s, i]
+                bvec[s, a] = acc - dth * fe[s, a]
+        # the frames: explicit spring and exciter forces at t, one 4 × 4 solve with the strips' impulses
+        exciter_force(fprm, t, w0, w1, ramp, fexc, dth)
+        u = fs[0] - fs[1]
+        g0, g1, g2, g3 = spring_forces(fs, q, fprm, k_i)
+        g0 += fexc[0]
+        g2 += fexc[1]
+        for a in range(4):
+            vold[a] = fs[4 + a]
+        for a in range(4):
+            rhs[a] = mvec[a] * vold[a]
+            for b in range(4):
+                amat[a, b] = 0.5 * dth * cmat[a, b]
+                rhs[a] -= 0.5 * dth * cmat[a, b] * vold[b]
+            amat[a, a] += mvec[a]
+        rhs[0] += dth * g0
+        rhs[1] += dth * g1
+        rhs[2] += dth * g2
+        rhs[3] += dth * g3
+        for s in range(ns):
+            c = cw[s]
+            if c == 0.0:
+                continue
+            for a in range(4):
+                ia = emap[s, a]
+                acc = bvec[s, a] + dth * fest[s, a]
+                for b in range(4):
+                    ib = emap[s, b]
+                    amat[ia, ib] += c * smat[s, a, b]
+                    acc -= smat[s, a, b] * vold[ib]
+                rhs[ia] -= c * acc
+        if hold_y:  # the frames held in y (a verification switch): v_y⁺ = 0
+            for a in (2, 3):
+                for b in range(4):
+                    amat[a, b] = 0.0
+                amat[a, a] = 1.0
+                rhs[a] = 0.0
+        _solve4(amat, rhs)  # rhs ← v⁺ of the frames
+        # the strips' ends follow the beams; their interior Δv = z0 − G·Δv_e
+        for s in range(ns):
+            for a in range(4):
+                dve[s, a] = rhs[emap[s, a]] - vold[emap[s, a]]
+            for i in range(1, n):
+                zx[s, i] -= gx[s, 0, i] * dve[s, 0] + gx[s, 1, i] * dve[s, 1] + gx[s, 2, i] * dve[s, 2] + \
+                    gx[s, 3, i] * dve[s, 3]
+                zy[s, i] -= gy[s, 0, i] * dve[s, 0] + gy[s, 1, i] * dve[s, 1] + gy[s, 2, i] * dve[s, 2] + \
+                    gy[s, 3, i] * dve[s, 3]
+        if record:
+            for a in range(4):
+                vbar = 0.5 * (vold[a] + rhs[a])
+                acc = 0.0
+                for b in range(4):
+                    acc += cmat[a, b] * 0.5 * (vold[b] + rhs[b])
+                energy[1] += dth * vbar * acc
+            energy[0] += dth * (fexc[0] * 0.5 * (vold[0] + rhs[0]) + fexc[1] * 0.5 * (vold[2] + rhs[2]))
+            for s in range(ns):
+                for a in range(4):
+                    ja = 0.0
+                    for b in range(4):
+                        ja += smat[s, a, b] * dve[s, b]
+                    ja += bvec[s, a]
+                    energy[2] += cw[s] * ja * 0.5 * (vold[emap[s, a]] + rhs[emap[s, a]])
+            for s in range(ns):
+                for i in range(1, n):
+                    ax = zx[s, i] / dth
+                    ay = zy[s, i] / dth
+                    a2 = ax * ax + ay * ay
+                    if a2 > peak_a[s, i]:
+                        peak_a[s, i] = a2
+                    svx = vx[s, i] + 0.5 * dt_prev * ax
+                    svy = vy[s, i] + 0.5 * dt_prev * ay
+                    v2 = svx * svx + svy * svy
+                    if v2 > peak_v[s, i]:
+                        peak_v[s, i] = v2
+            if t >= t_next_rec - 1e-12 * rec_dt:
+                if nrec >= cap:
+                    state[0] = t
+                    return kernel.TOO_MANY_STEPS, steps, nrec
+                t_next_rec += rec_dt
+                rec_t[nrec] = t
+                for a in range(4):
+                    rec_f[nrec, a] = fs[a]
+                    rec_f[nrec, 4 + a] = 0.5 * (vold[a] + rhs[a])
+                for i in range(k_i.size):
+                    rec_q[nrec, i] = q[i]
+                for s in range(ns):
+                    for i in range(1, n):
+                        ax = zx[s, i] / dth
+                        ay = zy[s, i] / dth
+                        rec_x[s, nrec, i] = x[s, i]
+                        rec_y[s, nrec, i] = y[s, i]
+                        rec_ax[s, nrec, i] = ax
+                        rec_ay[s, nrec, i] = ay
+                        rec_vx[s, nrec, i] = vx[s, i] + 0.5 * dt_prev * ax
+                        rec_vy[s, nrec, i] = vy[s, i] + 0.5 * dt_prev * ay
+                    for a, node in ((0, 0), (2, n)):
+                        rec_x[s, nrec, node] = x[s, node]
+                        rec_y[s, nrec, node] = y[s, node]
+                        ia = emap[s, a]
+                        ib = emap[s, a + 1]
+                        rec_vx[s, nrec, node] = 0.5 * (vold[ia] + rhs[ia])
+                        rec_vy[s, nrec, node] = 0.5 * (vold[ib] + rhs[ib])
+                        rec_ax[s, nrec, node] = (rhs[ia] - vold[ia]) / dth
+                        rec_ay[s, nrec, node] = (rhs[ib] - vold[ib]) / dth
+                    for a in range(4):
+                        ja = bvec[s, a]
+                        for b in range(4):
+                            ja += smat[s, a, b] * dve[s, b]
+                        rec_r[s, nrec, a] = -ja / dth
+                nrec += 1
+        # update: strips' interior, ends on the beams, frames, cells
+        beyond = 0
+        for s in range(ns):
+            for i in range(1, n):
+                vx[s, i] += zx[s, i]
+                vy[s, i] += zy[s, i]
+                x[s, i] += dt * vx[s, i]
+                y[s, i] += dt * vy[s, i]
+                beyond |= not (abs(x[s, i] - xs[i]) + abs(y[s, i] - ys[i]) <= div_limit)
+        for a in range(4):
+            fs[4 + a] = rhs[a]
+            fs[a] += dt * rhs[a]
+        dcell = update_cells(q, k_i, tau_i, u, fs[0] - fs[1], dt)
+        if record:
+            energy[1] += dcell
+        for s in range(ns):
+            vx[s, 0] = fs[4 + emap[s, 0]]
+            vy[s, 0] = fs[4 + emap[s, 1]]
+            vx[s, n] = fs[4 + emap[s, 2]]
+            vy[s, n] = fs[4 + emap[s, 3]]
+            x[s, 0] = offs[s, 0] + fs[emap[s, 0]]
+            y[s, 0] = offs[s, 1] + fs[emap[s, 1]]
+            x[s, n] = offs[s, 2] + fs[emap[s, 2]]
+            y[s, n] = offs[s, 3] + fs[emap[s, 3]]
+        steps += 1
+        remaining -= 1
+        dt_prev = dt
+        t += dt
+        if beyond:
+            state[0] = t
+            for s in range(ns):
+                for i in range(1, n):
+                    d = abs(x[s, i] - xs[i]) + abs(y[s, i] - ys[i])
+                    if d != d:
+                        return kernel.NONFINITE, steps, nrec
+            return kernel.DIVERGED, steps, nrec
+    state[0] = t_end
+    state[1] = dt_prev
+    fac = 0.0
+    for s in range(ns):
+        fac += ref[s, 3, 1]
+    state[4] = fac
+    return kernel.OK, steps, nrec

@@ -1,0 +1,259 @@
+"""Two-way coupled steady state of the screen deck: the frames and the panels, each loading the other.
+
+One time integration of the two frames in x and y (:mod:`flipflow_opt.body.stepping`'s model: masses,
+isolation and shear springs, the x shear spring's Maxwell cells updated exactly per step, the exciter) with one
+panel strip per distinct orientation of the deck (:class:`~flipflow_opt.pipeline.deck.Deck`), whose end forces
+— per metre of width × the deck's width × the number of panels of that orientation — act on the beams
+(:mod:`flipflow_opt.panel.coupled_kernel`). What the model takes and leaves:
+
+- every force inside a strip has its reaction on the beams, the carrier damping's too: it acts between each
+  node and the straight line between the strip's ends (as in the one-way solver) and reacts on the two beams
+  in proportion to that line's interpolation weights — as if the carrier were a rigid link between them;
+- the end moments are not applied (the beams do not rotate in the body model), nor is any flexibility of the
+  beams; the material on the panels is a follower pressure, not inertia (as in the panel model);
+- the frames' masses of Table 2 are taken as measured with the panels on, so the strips' own mass (which the
+  strips now carry dynamically) is taken off the frames, half of each strip from each of its two frames: no
+  mass is counted twice (with ``Deck.lump_mass`` the lumped masses stay as :meth:`Design.effective_body` adds
+  them, less the same strips' share);
+- the installed state is level: the beams' static positions are the panel's nominal ones, the frames'
+  coordinates are measured from that loaded static state and the panels' static end forces (their
+  pre-tension and weight share) are carried by the springs as a preload
+  (:func:`~flipflow_opt.pipeline.deck_forces.static_preload` reports the deflection they cause); the springs
+  being linear, the dynamics see only the change of the panel forces.
+
+The run starts from the one-way solution (default ``start = "one-way"``): the frames at the body's harmonic
+steady response at the operating frequency (the Maxwell cells at theirs), each strip after the one-way solver's
+run-in with that motion (ramp and ``run_in_cycles`` more periods), so the frames' lightly damped modes need not
+ring down from rest; ``start = "rest"`` starts both from rest (for comparison). It then runs period by period to
+a periodic steady state of the whole system by the orbit rules (:mod:`flipflow_opt.panel.periodicity`; the cap
+``max_cycles`` counts the run-in; an unsettled run gets the window, twin and percentile peaks of
+:mod:`flipflow_opt.panel.orbits`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pandas as pd
+
+from flipflow_opt._validation import ParameterError, check_int_range
+from flipflow_opt.body.steady import SteadyResponse, steady_response
+from flipflow_opt.panel import coupled_kernel as ck
+from flipflow_opt.panel import kernel, orbits
+from flipflow_opt.panel.periodicity import PeriodicityCheck
+from flipflow_opt.panel.result import build_result
+from flipflow_opt.pipeline.coupled_model import FRAME_CHANNELS, CoupledDeck, end_amplitudes, orientations
+from flipflow_opt.pipeline.deck_forces import (
+    beam_forces,
+    beam_metrics,
+    force_range,
+    integral,
+    panel_power,
+    static_preload,
+)
+
+STARTS = ("one-way", "rest")
+
+
+@dataclass(frozen=True)
+class CoupledResult:
+    """The coupled steady state (:func:`simulate_coupled`).
+
+    ``panels``: a :class:`~flipflow_opt.panel.result.PanelResult` per orientation; ``harmonics``: the frames'
+    fundamental complex amplitudes ``x1, x2, y1, y2`` [m] over the recorded periods (a
+    :class:`~flipflow_opt.body.steady.SteadyResponse`); ``frames``: the recorded frame motion; ``reactions``:
+    per orientation the recorded forces of one strip on its beams ``(F_x,L, F_y,L, F_x,R, F_y,R)`` [N per m of
+    width, static part included]; ``beams``: the force on each beam of the deck [N]
+    (:func:`~flipflow_opt.pipeline.deck_forces.beam_forces`); ``energy``: the recorded periods' energy sums [J]
+    (:data:`flipflow_opt.panel.coupled_kernel.ENERGY`, and per orientation the strips' ``panel_power``
+    integrals per m of width, with ``panel_net_j`` their total over the deck)."""
+
+    status: str
+    orbit: str | None = None
+    converged: bool = False
+    period_multiple: int | None = None
+    panels: dict = field(default_factory=dict)
+    harmonics: SteadyResponse | None = None
+    frames: pd.DataFrame | None = None
+    reactions: dict = field(default_factory=dict)
+    beams: list = field(default_factory=list)
+    energy: dict = field(default_factory=dict)
+    info: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+def fundamental(t, sig, freq_hz, duration):
+    """Complex amplitude of the ``freq_hz`` component of ``sig`` sampled at ``t`` over ``duration`` (a whole
+    number of periods): ``2/D·∫ sig·e^{−iωt} dt`` by the closed trapezoid rule (exact for a trigonometric
+    polynomial sampled uniformly)."""
+    return complex(2.0 / duration * integral(t, sig * np.exp(-2j * math.pi * freq_hz * t), duration))
+
+
+def simulate_coupled(design, *, coupling_factor: float = 1.0, start: str = "one-way", run_in_cycles: int = 2,
+                     record_hz: float | None = None, hold_y: bool = False) -> CoupledResult:
+    """The two-way coupled periodic steady state of ``design`` (module docstring).
+
+    Parameters
+    ----------
+    design : Design
+        The machine, with ``design.deck`` the panels and ``design.solver`` the settings (IMEX formulation).
+    coupling_factor : float
+        Scales the strips' presence on the frames — their end forces and the mass taken off the frames (1: the
+        coupled deck; 0: the frames do not see the panels, which then follow the one-way body response).
+    start : {"one-way", "rest"}
+        Where the run starts (module docstring).
+    run_in_cycles : int
+        Periods of the one-way run-in after the ramp (``start = "one-way"``).
+    record_hz : float, optional
+        Sampling rate of the recorded periods (default ``design.solver.record_hz``; a rate above the step rate
+        records every step).
+    hold_y : bool
+        Hold the frames in y (their y motion zero, the panels' vertical forces taken by the ground): a
+        verification switch (the mirror symmetry of the two orientations), not a machine.
+    """
+    t_wall = time.perf_counter()
+    if start not in STARTS:
+        raise ParameterError("start", start, f"one of {list(STARTS)}")
+    check_int_range("run_in_cycles", run_in_cycles, 0, 1000)
+    m = CoupledDeck(design, coupling_factor, hold_y)
+    settings, period, f = m.settings, m.period, design.operating_hz
+    r = steady_response(m.body, np.array([f]), design.exciter)
+    if hold_y:
+        r = dataclasses.replace(r, y1=0.0 * r.y1, y2=0.0 * r.y2)
+    steps, k_run_in = 0, 0
+    if start == "one-way":
+        k_run_in = int(math.ceil(settings.ramp_cycles)) + run_in_cycles
+        code, st, steps = m.run_in(r, k_run_in)
+        if code != kernel.OK:
+            return CoupledResult(status=f"failed: {kernel.STATUS_TEXT[code]} in the one-way run-in")
+    else:
+        st = m.rest_start()
+    ref = np.concatenate([np.tile(m.xs, m.ns), np.tile(m.ys, m.ns), np.zeros(4 + m.k_i.size)])
+    check = PeriodicityCheck(settings.max_period, settings.steady_tol, settings.confirm, ref)
+
+    def fail(code, k):
+        return CoupledResult(status=f"failed: {kernel.STATUS_TEXT[code]} at t = {st.t:.6g} s (cycle {k})",
+                             info={"steps": steps, "cycles": k})
+
+    k, converged = k_run_in, False
+    k_coupled_min = max(settings.min_cycles - k_run_in, 2)
+    while k < settings.max_cycles - 2:
+        k += 1
+        code, n_steps, _ = m.run(st, k * period)
+        steps += n_steps
+        if code != kernel.OK:
+            return fail(code, k)
+        m.dt = period / int(round(period / st.kstate[1]))
+        check.add(st.snapshot(period))
+        if k - k_run_in < k_coupled_min or k < settings.min_cycles:
+            continue
+        if check.check():
+            converged = True
+            break
+    k_settle = k
+    multiple = check.multiple if converged else None
+    rec_hz = record_hz if record_hz is not None else settings.record_hz
+    window = None
+    if not converged and settings.window_periods > 0:
+        window = _window(m, st, rec_hz)
+        steps += window["steps"]
+        k += window["periods"]
+        if window["code"] != kernel.OK:
+            return fail(window["code"], k)
+    n_record = multiple if converged else 2
+    duration = n_record * period
+    rec = m.record_arrays(duration, rec_hz)
+    m.energy[:] = 0.0
+    code, n_steps, nrec = m.run(st, st.t + duration, rec)
+    steps += n_steps
+    k += n_record
+    if code != kernel.OK:
+        return fail(code, k)
+    orbit = f"period-{multiple}" if converged else (window["orbit"] if window is not None else "unsettled")
+    t_rec = rec["t"][:nrec]
+    panels, reactions, panel_energy = {}, {}, {}
+    rsettings = dataclasses.replace(settings, ramp_cycles=0.0)
+    for s, o in enumerate(m.orients):
+        prec, ends = m.strip_record(rec, nrec, s)
+        res = build_result(m.spec, ends, rsettings, m.xs, m.ys, [z.copy() for z in prec], nrec,
+                           np.sqrt(rec["peak_a"][s]), np.sqrt(rec["peak_v"][s]), t_rec[0], duration, period,
+                           converged=converged, period_multiple=multiple, orbit=orbit, steps=steps, cycles=k,
+                           wall_time_s=time.perf_counter() - t_wall, dt_s=m.dt, n_halvings=int(st.kstate[2]),
+                           min_stable_dt_s=float(st.kstate[3]), static_residual=0.0, static_steps=0,
+                           stable_dt_static_s=m.dtc0)
+        if window is not None:
+            res = dataclasses.replace(res, summary={**res.summary, **window["summary"][o]})
+        panels[o] = res
+        reactions[o] = rec["r"][s, :nrec].copy()
+        pw = panel_power(m.spec, prec[1], prec[2], prec[3], prec[4])
+        panel_energy[o] = {k_: integral(t_rec, v, duration) for k_, v in pw.items()}
+    fr = rec["f"][:nrec]
+    frames = pd.DataFrame({"t_s": t_rec, **{f"{c}_m": fr[:, j] for j, c in enumerate(FRAME_CHANNELS)},
+                           **{f"v{c}_m_s": fr[:, 4 + j] for j, c in enumerate(FRAME_CHANNELS)}})
+    amps = [np.array([fundamental(t_rec, fr[:, j], f, duration)]) for j in range(4)]
+    harmonics = SteadyResponse(np.array([f]), *amps)
+    en = dict(zip(ck.ENERGY, (float(e) for e in m.energy)))
+    en["panels"] = panel_energy
+    en["panel_net_j"] = float(sum(m.cw[s] * (panel_energy[o]["dissipation_w"] - panel_energy[o]["pressure_w"]
+                                             - panel_energy[o]["weight_w"]) for s, o in enumerate(m.orients)))
+    info = {"cycles": k, "cycles_to_settle": k_settle, "run_in_cycles": k_run_in, "coupled_cycles": k - k_run_in,
+            "start": start, "coupling_factor": coupling_factor, "steps": steps, "dt_s": m.dt,
+            "node_steps": steps * m.n1 * m.ns, "imex_factorisations": int(st.kstate[4]),
+            "wall_time_s": time.perf_counter() - t_wall, "frame_masses_kg": (float(m.fprm[0]), float(m.fprm[1])),
+            "static_end_forces_n_per_m": m.fe_static.tolist(), "static_preload": static_preload(design, m.fe_static)}
+    if window is not None:
+        info["window"] = {k_: v for k_, v in window.items() if k_ not in ("summary", "code")}
+    return CoupledResult(status="ok", orbit=orbit, converged=converged, period_multiple=multiple, panels=panels,
+                         harmonics=harmonics, frames=frames, reactions=reactions,
+                         beams=beam_forces(design.deck, t_rec, reactions), energy=en, info=info)
+
+
+def _window(m: CoupledDeck, st, rec_hz):
+    """The orbit rules' window for a coupled run that did not settle (as the one-way solver's): ``window_periods``
+    recorded periods beside a perturbed twin (the strips' interior lifted) over the first ``twin_periods``; per
+    orientation the percentile peaks of :mod:`flipflow_opt.panel.orbits`."""
+    settings, period = m.settings, m.period
+    delta = settings.twin_perturbation_m
+    twin = st.copy()
+    twin.y += orbits.twin_perturbation(m.n1, delta)
+    per = {o: [] for o in m.orients}
+    accs = {o: [] for o in m.orients}
+    filtered = {o: [] for o in m.orients}
+    growth, steps, twin_ok = 0.0, 0, True
+    for j in range(settings.window_periods):
+        t0 = st.t
+        rec = m.record_arrays(period, rec_hz)
+        code, n_steps, nrec = m.run(st, t0 + period, rec)
+        steps += n_steps
+        if code != kernel.OK:
+            return {"code": code, "steps": steps, "periods": j + 1}
+        if twin_ok and j < settings.twin_periods:
+            code_t, n_t, _ = m.run(twin, twin.t + period)
+            steps += n_t
+            if code_t == kernel.OK:
+                growth = max(growth, float(max(np.max(np.abs(st.x - twin.x)), np.max(np.abs(st.y - twin.y)))) / delta)
+            else:
+                twin_ok, growth = False, math.inf
+        for s, o in enumerate(m.orients):
+            prec, ends = m.strip_record(rec, nrec, s)
+            peaks, ax, ay = orbits.period_peaks(m.spec, ends, settings, m.xs, m.ys, prec, nrec, 0.0, t0, period)
+            per[o].append(peaks)
+            accs[o].append((ax, ay))
+            if len(accs[o]) == 3:
+                filtered[o].append(orbits.filtered_peak_g(*accs[o], settings, period))
+                accs[o].pop(0)
+    return {"code": kernel.OK, "steps": steps, "periods": settings.window_periods,
+            "orbit": "chaotic" if growth >= settings.twin_growth else "unsettled", "twin_growth": growth,
+            "twin_periods": settings.twin_periods, "percentile": settings.window_percentile,
+            "summary": {o: orbits.window_summary(per[o], filtered[o], settings.window_percentile) for o in m.orients}}
+
+
+__all__ = ["CoupledResult", "beam_forces", "beam_metrics", "end_amplitudes", "force_range", "fundamental",
+           "orientations", "panel_power", "simulate_coupled", "static_preload"]

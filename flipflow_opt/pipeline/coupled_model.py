@@ -1,0 +1,219 @@
+"""The coupled deck's model, set up once per design: the frames, one strip per orientation, and the compiled
+loop that steps them together (:mod:`flipflow_opt.panel.coupled_kernel`), for the steady state
+(:mod:`flipflow_opt.pipeline.coupled`) and the run-up (:mod:`flipflow_opt.pipeline.coupled_runup`).
+
+What the model takes and leaves is stated in :mod:`flipflow_opt.pipeline.coupled`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from flipflow_opt._validation import ParameterError, check_range
+from flipflow_opt.body.stepping import frame_parameters
+from flipflow_opt.panel import coupled_kernel as ck
+from flipflow_opt.panel import kernel
+from flipflow_opt.panel.solver import kernel_parameters, stable_step, static_equilibrium
+
+#: the frames' recorded channels (positions, then centred velocities)
+FRAME_CHANNELS = ("x1", "x2", "y1", "y2")
+
+
+def orientations(deck) -> tuple[str, ...]:
+    """The deck's distinct orientations, in the order they first appear along the screen."""
+    return tuple(dict.fromkeys(deck.orientations()))
+
+
+def end_amplitudes(r, orientation: str, i: int = 0) -> tuple:
+    """The complex amplitudes ``(left x, left y, right x, right y)`` of a strip's ends for the frames' response
+    ``r`` (a :class:`~flipflow_opt.body.steady.SteadyResponse`)."""
+    f = (r.x1[i], r.y1[i], r.x2[i], r.y2[i])
+    return f if orientation == "fixed_to_floating" else (f[2], f[3], f[0], f[1])
+
+
+class RecordedEnds:
+    """A strip's end kinematics as recorded (the ``motion`` that :func:`~flipflow_opt.panel.result.build_result`
+    and :func:`~flipflow_opt.panel.orbits.period_peaks` ask for): ``evaluate(t)`` → displacements, velocities
+    and accelerations of the four end channels, interpolated in the record."""
+
+    def __init__(self, t, u, v, a):
+        self.t, self.u, self.v, self.a = (np.asarray(z, float) for z in (t, u, v, a))
+
+    def evaluate(self, t):
+        t = np.asarray(t, float)
+        return tuple(np.column_stack([np.interp(t, self.t, z[:, j]) for j in range(4)])
+                     for z in (self.u, self.v, self.a))
+
+
+@dataclasses.dataclass
+class DeckState:
+    """The coupled system's state: per strip (first axis) node positions and half-step velocities, the frames'
+    (:data:`flipflow_opt.body.stepping.STATE`), the Maxwell cells', the kernel's state vector and the strips'
+    factor buffers."""
+
+    x: np.ndarray
+    y: np.ndarray
+    vx: np.ndarray
+    vy: np.ndarray
+    fs: np.ndarray
+    q: np.ndarray
+    kstate: np.ndarray
+    bufs: dict
+
+    @property
+    def t(self) -> float:
+        return float(self.kstate[0])
+
+    def copy(self) -> DeckState:
+        return DeckState(self.x.copy(), self.y.copy(), self.vx.copy(), self.vy.copy(), self.fs.copy(), self.q.copy(),
+                         self.kstate.copy(), {k: v.copy() for k, v in self.bufs.items()})
+
+    def snapshot(self, period: float) -> np.ndarray:
+        """Positions (strips, frames, cells), then velocities × ``period``: the periodicity check's vector."""
+        return np.concatenate([self.x.ravel(), self.y.ravel(), self.fs[:4], self.q, self.vx.ravel() * period,
+                               self.vy.ravel() * period, self.fs[4:] * period])
+
+
+class CoupledDeck:
+    """The frames and the deck's strips of ``design``, ready to step (``coupling_factor``, ``hold_y``: see
+    :func:`flipflow_opt.pipeline.coupled.simulate_coupled`).
+
+    Attributes: ``spec``, ``settings``, ``orients``, ``xs, ys`` (the strip's static shape), ``dt`` (the step:
+    the operating period over a whole number of steps within the static state's stable limit), ``fprm, k_i,
+    tau_i`` (the frames, their masses less the strips'), ``fe_static`` (one strip's static end forces, N per m of
+    width), ``cw`` (width × count × coupling factor per strip) and the energy sums ``energy``."""
+
+    def __init__(self, design, coupling_factor: float = 1.0, hold_y: bool = False):
+        check_range("coupling_factor", coupling_factor, 0.0, 1.0)
+        settings = design.solver
+        if settings.formulation != "imex":
+            raise ParameterError("solver.formulation", settings.formulation, "'imex' for the coupled deck")
+        if settings.n_cycles is not None or settings.dt_s is not None:
+            raise ParameterError("solver", "n_cycles/dt_s", "unset for the coupled deck (it sets its own step)")
+        self.design, self.settings, self.spec, self.deck = design, settings, design.panel, design.deck
+        self.coupling_factor, self.hold_y = coupling_factor, bool(hold_y)
+        self.body = design.effective_body()
+        self.period = 1.0 / design.operating_hz
+        self.omega = 2 * math.pi * design.operating_hz
+        self.orients = orientations(self.deck)
+        ns = self.ns = len(self.orients)
+        lag = settings.imex_lag_tol if settings.safety <= 0.9 else 0.0
+        self.prm = kernel_parameters(self.spec, "imex", lag)
+        self.xs, self.ys, _, _ = static_equilibrium(self.spec, settings)
+        n1 = self.n1 = self.xs.size
+        self.dtc0 = stable_step(self.spec, self.xs, self.ys, formulation="imex")
+        self.dt = self.period / int(math.ceil(self.period / (0.8 * settings.safety * self.dtc0)))
+        geo = np.zeros((kernel.GEO_ROWS, n1))
+        fxs, fys, zero = np.empty(n1), np.empty(n1), np.zeros(n1)
+        kernel.imex_forces(self.xs, self.ys, zero, zero, fxs, fys, self.prm, geo)
+        self.fe_static = np.zeros(4)
+        ck.end_forces_explicit(self.xs, zero, zero, fxs, fys, self.prm, self.fe_static)
+        self.fprm, self.k_i, self.tau_i = frame_parameters(self.body, design.exciter)
+        self.cw = np.array([coupling_factor * self.deck.width_m * self.deck.count(o) for o in self.orients])
+        self.emap = np.array([ck.END_MAP[o] for o in self.orients], dtype=np.int64)
+        strip_mass = self.prm[1] * n1  # per m of width: the kernel's node masses
+        for s in range(ns):
+            for a in (0, 2):  # each frame a strip touches carried half of it
+                self.fprm[self.emap[s, a]] -= 0.5 * self.cw[s] * strip_mass
+        if self.fprm[0] <= 0.0 or self.fprm[1] <= 0.0:
+            raise ParameterError("deck", self.deck, "strips heavier than the frames (frame masses less the strips: "
+                                 f"{self.fprm[0]:.3g}, {self.fprm[1]:.3g} kg)")
+        self.offs = np.array([[0.0, 0.0, self.spec.span_m, 0.0]] * ns)
+        self.fest = np.tile(self.fe_static, (ns, 1))
+        self.div_limit = settings.divergence_span_factor * self.spec.span_m
+        self.energy = np.zeros(len(ck.ENERGY))
+        d1, d2, d3 = np.zeros(1), np.zeros((1, 1)), np.zeros((ns, 1, 1))
+        self._no_rec = (False, 1.0, d1, d2, d2, d3, d3, d3, d3, d3, d3, d3, np.zeros((ns, 1)), np.zeros((ns, 1)))
+
+    def state(self, t0: float = 0.0, dt_prev: float | None = None) -> DeckState:
+        """Everything at rest at ``t0``: the strips in their static shape, the frames and cells at zero."""
+        x, y = np.tile(self.xs, (self.ns, 1)), np.tile(self.ys, (self.ns, 1))
+        return DeckState(x, y, np.zeros_like(x), np.zeros_like(x), np.zeros(8), np.zeros(self.k_i.size),
+                         np.array([t0, self.dt if dt_prev is None else dt_prev, 0.0, np.inf, 0.0]),
+                         ck.strip_buffers(self.ns, self.n1))
+
+    def run(self, st: DeckState, t_end: float, rec=None, speed=None):
+        """Advance ``st`` to ``t_end`` (``rec``: the record arrays of :meth:`record_arrays`; ``speed``: the exciter's
+        ``(w0, w1, ramp)``, default the operating speed). Returns ``(status, steps, n_recorded)``."""
+        w0, w1, ramp = speed if speed is not None else (self.omega, self.omega, 0.0)
+        r = self._no_rec if rec is None else (True, rec["dt"], rec["t"], rec["f"], rec["q"], rec["x"], rec["y"],
+                                               rec["vx"], rec["vy"], rec["ax"], rec["ay"], rec["r"], rec["peak_a"],
+                                               rec["peak_v"])
+        b = st.bufs
+        return ck.run_coupled(st.fs, st.q, self.fprm, self.k_i, self.tau_i, w0, w1, ramp, st.x, st.y, st.vx, st.vy,
+                              self.prm, self.emap, self.cw, self.fest, self.offs, st.kstate, t_end, self.dt,
+                              self.settings.safety, self.xs, self.ys, self.div_limit, self.hold_y, b["blk"], b["qx"],
+                              b["qy"], b["geo"], b["ref"], b["endc"], b["colx"], b["coly"], b["gx"], b["gy"],
+                              b["smat"], self.energy, *r)
+
+    def record_arrays(self, duration: float, rec_hz: float) -> dict:
+        """Record arrays for ``duration`` [s] sampled at ``rec_hz`` (or every step, if coarser)."""
+        rec_dt = self.period / math.ceil(self.period / max(1.0 / rec_hz, self.dt))
+        cap = int(math.ceil(duration / rec_dt)) + 8
+        ns, n1 = self.ns, self.n1
+        return {"dt": rec_dt, "t": np.zeros(cap), "f": np.zeros((cap, 8)), "q": np.zeros((cap, max(self.k_i.size, 1))),
+                **{k: np.zeros((ns, cap, n1)) for k in ("x", "y", "vx", "vy", "ax", "ay")},
+                "r": np.zeros((ns, cap, 4)), "peak_a": np.zeros((ns, n1)), "peak_v": np.zeros((ns, n1))}
+
+    def strip_record(self, rec: dict, nrec: int, s: int):
+        """Strip ``s``'s record as the panel solver's ``(t, x, y, vx, vy, ax, ay)`` list and its
+        :class:`RecordedEnds`."""
+        t = rec["t"][:nrec]
+        p = [t] + [rec[k][s, :nrec] for k in ("x", "y", "vx", "vy", "ax", "ay")]
+        span = self.spec.span_m
+        ends = RecordedEnds(t, *(np.column_stack([a[:, 0], b[:, 0], a[:, -1] - off, b[:, -1]])
+                                 for a, b, off in ((p[1], p[2], span), (p[3], p[4], 0.0), (p[5], p[6], 0.0))))
+        return p, ends
+
+    def run_in(self, r, n_periods: int):
+        """The one-way solver's run-in of every strip driven by the frames' harmonic response ``r``: the end motion
+        ramped over ``ramp_cycles``, ``n_periods`` periods from the static shape. Returns ``(status, state at
+        n_periods·T, steps)``; the frames and cells are put at their harmonic state there."""
+        from flipflow_opt.panel.motion import HarmonicEndMotion
+
+        st = self.state(0.0)
+        period, settings, spec = self.period, self.settings, self.spec
+        dts, steps = [], 0
+        d1, d2 = np.zeros(1), np.zeros((1, 1))
+        for s, o in enumerate(self.orients):
+            c = HarmonicEndMotion(self.design.operating_hz, *end_amplitudes(r, o)).coefficients()
+            fcoef = np.stack([c.real, c.imag], axis=-1)
+            x, y, vx, vy = st.x[s], st.y[s], st.vx[s], st.vy[s]
+            kst = np.array([0.0, 0.0, 0.0, np.inf, 0.0])
+            dt = self.dt
+            for k in range(1, n_periods + 1):
+                code, n, _ = kernel.run_segment(
+                    x, y, vx, vy, kst, k * period, dt, self.prm, 0, self.omega, fcoef, np.zeros(2),
+                    np.zeros((4, 1, 4)), settings.ramp_cycles * period, spec.span_m, settings.safety, False, False,
+                    self.xs, self.ys, self.div_limit, False, 1.0, d1, d2, d2, d2, d2, d2, d2, d1, d1)
+                steps += n
+                if code != kernel.OK:
+                    return code, None, steps
+                dt = period / int(round(period / kst[1]))
+            dts.append(dt)
+        t0 = n_periods * period
+        dt = min(dts)
+        amp = np.array([r.x1[0], r.x2[0], r.y1[0], r.y2[0]])
+        w = self.omega
+        st.fs[:4] = np.real(amp * np.exp(1j * w * t0))
+        st.fs[4:] = np.real(1j * w * amp * np.exp(1j * w * (t0 - 0.5 * dt)))
+        st.q[:] = np.real((amp[0] - amp[1]) / (1.0 + 1j * w * self.tau_i) * np.exp(1j * w * t0))
+        st.kstate[:] = [t0, dt, 0.0, np.inf, 0.0]
+        self.dt = dt
+        return kernel.OK, st, steps
+
+    def rest_start(self, speed=None) -> DeckState:
+        """Everything at rest at t = 0, the frames' half-step velocities the central difference's start
+        ``v(−h/2) = −h/2·a(0)`` under the exciter at ``speed`` (default the operating speed)."""
+        from flipflow_opt.body.stepping import exciter_force
+
+        st = self.state(0.0)
+        w0, w1, ramp = speed if speed is not None else (self.omega, self.omega, 0.0)
+        f0 = np.zeros(4)
+        exciter_force(self.fprm, 0.0, w0, w1, ramp, f0)
+        st.fs[4] = -0.5 * self.dt * f0[0] / self.fprm[0]
+        st.fs[6] = 0.0 if self.hold_y else -0.5 * self.dt * f0[1] / self.fprm[0]
+        return st
