@@ -38,7 +38,9 @@ from flipflow_opt.panel.implicit import (
     assemble,
     block_cholesky_factor,
     block_cholesky_substitute,
-    lag_tolerance,
+    factor_is_current,
+    factor_tolerance,
+    remember_factor,
     save_end_couplings,
 )
 
@@ -99,23 +101,9 @@ def refactor(x, y, prm, dt, blk, qx, qy, geo, ref, endc, tol, colx, coly, gx, gy
     a new one its end columns, ``G`` and ``S`` (module docstring). Returns False if the matrix is not positive
     definite."""
     n = x.size - 1
-    redo = tol <= 0.0 or ref[3, 0] != dt
-    if not redo:
-        eps = ref[3, 2]
-        beyond = 0
-        for e in range(n):
-            cr = ref[0, e] * geo[1, e] - ref[1, e] * geo[0, e]
-            dl = geo[2, e] / ref[2, e] - 1.0
-            beyond |= (abs(cr) > eps) | (abs(dl) > eps) | (cr != cr)
-        if beyond == 0:
-            return True
-    eps = 0.0
-    if tol > 0.0:
-        lmin = geo[2, 0]
-        for e in range(1, n):
-            if geo[2, e] < lmin:
-                lmin = geo[2, e]
-        eps = lag_tolerance(prm, dt, lmin, tol)
+    if factor_is_current(geo, ref, dt, tol):
+        return True
+    eps = factor_tolerance(prm, dt, geo, tol)
     assemble(x, y, prm, dt, blk, qx, qy, 1.0 + 3.0 * eps)
     save_end_couplings(blk, endc)
     # the end rows' own blocks (the factor below touches nodes 1 … n − 1 only) and the carrier's end-end part
@@ -152,13 +140,7 @@ def refactor(x, y, prm, dt, blk, qx, qy, geo, ref, endc, tol, colx, coly, gx, gy
             for i in range(1, n):
                 acc += colx[a, i] * gx[b, i] + coly[a, i] * gy[b, i]
             smat[a, b] -= acc
-    for e in range(n):
-        ref[0, e] = geo[0, e]
-        ref[1, e] = geo[1, e]
-        ref[2, e] = geo[2, e]
-    ref[3, 0] = dt
-    ref[3, 1] += 1.0
-    ref[3, 2] = eps
+    remember_factor(geo, ref, dt, eps)
     return True
 
 
@@ -224,7 +206,7 @@ def run_coupled(fs, q, fprm, k_i, tau_i, w0, w1, ramp, x, y, vx, vy, prm, emap, 
     node positions and half-step velocities, ``emap`` (:data:`END_MAP`), ``cw`` (width × count × coupling factor
     [m]), ``fest`` the static end forces (subtracted from the frames' load), ``offs`` the ends' rest positions
     ``(x_L, y_L, x_R, y_R)``. ``state`` = [t, dt_prev, n_halvings, min stable step, factorisations]. With
-    ``record``: samples every ``rec_dt`` (frames: positions and centred velocities; strips as
+    ``record``: samples every ``rec_dt`` (frames: positions, centred velocities and accelerations; strips as
     :func:`kernel.run_segment`, the end nodes' velocity and acceleration included; ``rec_r``: the force of each
     strip on its beams per m of width, static part included), per-node peaks, and the :data:`ENERGY` sums.
     ``hold_y`` holds the frames in y (their y velocity stays 0; for verification). Returns ``(status, steps,
@@ -378,6 +360,7 @@ def run_coupled(fs, q, fprm, k_i, tau_i, w0, w1, ramp, x, y, vx, vy, prm, emap, 
                 for a in range(4):
                     rec_f[nrec, a] = fs[a]
                     rec_f[nrec, 4 + a] = 0.5 * (vold[a] + rhs[a])
+                    rec_f[nrec, 8 + a] = (rhs[a] - vold[a]) / dth
                 for i in range(k_i.size):
                     rec_q[nrec, i] = q[i]
                 for s in range(ns):

@@ -321,6 +321,45 @@ def lag_tolerance(prm, dt, lmin, tol):
 
 
 @njit
+def factor_is_current(geo, ref, dt, tol):
+    """True while the factor recorded in ``ref`` may be kept at step ``dt``: the same step, and no element has
+    turned or changed its length by more than the tolerance in force since (``tol`` ≤ 0: never)."""
+    if tol <= 0.0 or ref[3, 0] != dt:
+        return False
+    eps = ref[3, 2]
+    beyond = 0  # a flag, not an early exit: the loop vectorises
+    for e in range(ref.shape[1]):
+        cr = ref[0, e] * geo[1, e] - ref[1, e] * geo[0, e]
+        dl = geo[2, e] / ref[2, e] - 1.0
+        beyond |= (abs(cr) > eps) | (abs(dl) > eps) | (cr != cr)
+    return beyond == 0
+
+
+@njit
+def factor_tolerance(prm, dt, geo, tol):
+    """The lag tolerance of a new factor at the current geometry (:func:`lag_tolerance`; 0 for ``tol`` ≤ 0)."""
+    if tol <= 0.0:
+        return 0.0
+    lmin = geo[2, 0]
+    for e in range(1, geo.shape[1] - 1):
+        if geo[2, e] < lmin:
+            lmin = geo[2, e]
+    return lag_tolerance(prm, dt, lmin, tol)
+
+
+@njit
+def remember_factor(geo, ref, dt, eps):
+    """Record a new factor's geometry, step, count and tolerance in ``ref``."""
+    for e in range(ref.shape[1]):
+        ref[0, e] = geo[0, e]
+        ref[1, e] = geo[1, e]
+        ref[2, e] = geo[2, e]
+    ref[3, 0] = dt
+    ref[3, 1] += 1.0
+    ref[3, 2] = eps
+
+
+@njit
 def lagged_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, qy, dvx, dvy, geo, ref, endc, tol):
     """:func:`implicit_velocity_change` with the factor kept while the geometry stays close to the one it was
     assembled at: it is refactored when the step changed or any element turned or changed its length by
@@ -332,34 +371,13 @@ def lagged_velocity_change(x, y, fx, fy, prm, dt, dvx_end, dvy_end, blk, qx, qy,
     rows 0–2 and, in ``ref[3, 0:3]``, its step (0: none yet), the count of factorisations and the tolerance
     in force. Returns False if the matrix is not positive definite."""
     n = x.size - 1
-    redo = tol <= 0.0 or ref[3, 0] != dt
-    if not redo:
-        eps = ref[3, 2]
-        beyond = 0  # a flag, not an early exit: the loop vectorises
-        for e in range(n):
-            cr = ref[0, e] * geo[1, e] - ref[1, e] * geo[0, e]
-            dl = geo[2, e] / ref[2, e] - 1.0
-            beyond |= (abs(cr) > eps) | (abs(dl) > eps) | (cr != cr)
-        redo = beyond != 0
-    if redo:
-        eps = 0.0
-        if tol > 0.0:
-            lmin = geo[2, 0]
-            for e in range(1, n):
-                if geo[2, e] < lmin:
-                    lmin = geo[2, e]
-            eps = lag_tolerance(prm, dt, lmin, tol)
+    if not factor_is_current(geo, ref, dt, tol):
+        eps = factor_tolerance(prm, dt, geo, tol)
         assemble(x, y, prm, dt, blk, qx, qy, 1.0 + 3.0 * eps)
         save_end_couplings(blk, endc)
         if not block_cholesky_factor(blk, 1, n):
             return False
-        for e in range(n):
-            ref[0, e] = geo[0, e]
-            ref[1, e] = geo[1, e]
-            ref[2, e] = geo[2, e]
-        ref[3, 0] = dt
-        ref[3, 1] += 1.0
-        ref[3, 2] = eps
+        remember_factor(geo, ref, dt, eps)
     right_hand_side(fx, fy, prm, dt, dvx_end, dvy_end, endc, dvx, dvy)
     block_cholesky_substitute(blk, 1, n, dvx, dvy)
     return True

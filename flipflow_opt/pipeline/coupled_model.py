@@ -18,7 +18,7 @@ from flipflow_opt.panel import coupled_kernel as ck
 from flipflow_opt.panel import kernel
 from flipflow_opt.panel.solver import kernel_parameters, stable_step, static_equilibrium
 
-#: the frames' recorded channels (positions, then centred velocities)
+#: the frames' recorded channels (positions, then centred velocities, then accelerations)
 FRAME_CHANNELS = ("x1", "x2", "y1", "y2")
 
 
@@ -154,7 +154,7 @@ class CoupledDeck:
         rec_dt = self.period / math.ceil(self.period / max(1.0 / rec_hz, self.dt))
         cap = int(math.ceil(duration / rec_dt)) + 8
         ns, n1 = self.ns, self.n1
-        return {"dt": rec_dt, "t": np.zeros(cap), "f": np.zeros((cap, 8)), "q": np.zeros((cap, max(self.k_i.size, 1))),
+        return {"dt": rec_dt, "t": np.zeros(cap), "f": np.zeros((cap, 12)), "q": np.zeros((cap, max(self.k_i.size, 1))),
                 **{k: np.zeros((ns, cap, n1)) for k in ("x", "y", "vx", "vy", "ax", "ay")},
                 "r": np.zeros((ns, cap, 4)), "peak_a": np.zeros((ns, n1)), "peak_v": np.zeros((ns, n1))}
 

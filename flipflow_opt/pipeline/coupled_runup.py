@@ -20,33 +20,43 @@ import math
 import time
 
 import numpy as np
+import pandas as pd
 
+from flipflow_opt._validation import ParameterError, check_positive
+from flipflow_opt.body.profiles import LinearRamp
 from flipflow_opt.panel import kernel
 from flipflow_opt.panel.result import surface_stresses
 from flipflow_opt.panel.spec import G0
 from flipflow_opt.pipeline.coupled_model import CoupledDeck
 
 
-def simulate_coupled_runup(design, *, coupling_factor: float = 1.0, chunk_s: float = 0.1,
-                           record_hz: float | None = None) -> dict:
+def simulate_coupled_runup(design, *, coupling_factor: float = 1.0, profile=None, duration_s: float | None = None,
+                           chunk_s: float = 0.1, record_hz: float | None = None, sample_hz: float = 1000.0) -> dict:
     """The coupled run-up of ``design`` (module docstring). Returns a dict with ``status``,
     ``startup_coupled_max_displacement_m``, ``startup_panel_max_stress_pa`` (the worse orientation),
     ``per_orientation`` (``{o: {"max_stress_pa", "max_acceleration_raw_g", "t_max_stress_s"}}``), the frames'
     record ``t_s, x1_m, freq_hz`` (every ``record_hz`` sample) and ``info`` (steps, wall time).
     ``coupling_factor`` as :func:`flipflow_opt.pipeline.coupled.simulate_coupled` (0: the frames alone, the
-    body's own sweep)."""
+    body's own sweep). ``profile``: another :class:`~flipflow_opt.body.profiles.LinearRamp` of the speed (from
+    rest; e.g. Table 3's 0–25 Hz in 6 s), run for ``duration_s`` (default its ramp + 1 s). ``sweep``: the frames'
+    record every ``1/sample_hz`` in the columns of :func:`flipflow_opt.body.sweep.simulate_sweep` (``t_s,
+    freq_hz, x1_m …, vx1_m_s …, ax1_m_s2 …, ax1_g …``), for :func:`flipflow_opt.body.analyse_sweep`."""
     t_wall = time.perf_counter()
     m = CoupledDeck(design, coupling_factor)
     s = design.startup
-    f_op = design.operating_hz
-    ramp = f_op / s.ramp_rate_hz_s
-    speed = (0.0, 2 * math.pi * f_op, ramp)
-    t_total = ramp + 1.0
+    if profile is None:
+        profile = LinearRamp(0.0, design.operating_hz, design.operating_hz / s.ramp_rate_hz_s)
+    if getattr(profile, "kind", None) != "linear_ramp" or profile.f_start_hz != 0.0:
+        raise ParameterError("profile", profile, "a LinearRamp from rest (f_start_hz = 0)")
+    f_op, ramp = profile.f_end_hz, profile.ramp_s
+    speed = profile.params
+    t_total = duration_s if duration_s is not None else ramp + 1.0
+    check_positive("duration_s", t_total)
     rec_hz = record_hz if record_hz is not None else m.settings.record_hz
     st = m.rest_start(speed)
     n_chunk = max(1, int(round(chunk_s / m.dt)))
     per = {o: {"max_stress_pa": 0.0, "max_acceleration_raw_g": 0.0, "t_max_stress_s": None} for o in m.orients}
-    t_f, x1 = [], []
+    t_f, frames = [], []
     steps = 0
     n_total = int(math.ceil(t_total / m.dt))
     done = 0
@@ -62,7 +72,7 @@ def simulate_coupled_runup(design, *, coupling_factor: float = 1.0, chunk_s: flo
         done += n
         t = rec["t"][:nrec]
         t_f.append(t)
-        x1.append(rec["f"][:nrec, 0])
+        frames.append(rec["f"][:nrec].copy())
         for i, o in enumerate(m.orients):
             vm, _ = surface_stresses(m.spec, rec["x"][i, :nrec], rec["y"][i, :nrec])
             peak = vm.max(axis=(1, 2))
@@ -72,7 +82,8 @@ def simulate_coupled_runup(design, *, coupling_factor: float = 1.0, chunk_s: flo
                 p["max_stress_pa"], p["t_max_stress_s"] = float(peak[j]), float(t[j])
             p["max_acceleration_raw_g"] = max(p["max_acceleration_raw_g"],
                                               float(np.sqrt(rec["peak_a"][i].max()) / G0))
-    t_f, x1 = np.concatenate(t_f), np.concatenate(x1)
+    t_f, frames = np.concatenate(t_f), np.concatenate(frames)
+    x1 = frames[:, 0]
     freq = np.where(t_f < ramp, f_op * t_f / ramp, f_op)
     f1 = m.body.undamped_modes_hz("x")[0]
     f_anti = m.body.p2_rad_s("x") / (2 * math.pi)
@@ -82,8 +93,24 @@ def simulate_coupled_runup(design, *, coupling_factor: float = 1.0, chunk_s: flo
     return {"status": "ok", "startup_coupled_max_displacement_m": passage,
             "startup_panel_max_stress_pa": max(p["max_stress_pa"] for p in per.values()),
             "per_orientation": per, "t_s": t_f, "x1_m": x1, "freq_hz": freq,
+            "sweep": _sweep_frame(t_f, freq, frames, sample_hz),
             "info": {"steps": steps, "duration_s": t_total, "node_steps": steps * m.n1 * m.ns,
                      "wall_time_s": time.perf_counter() - t_wall}}
+
+
+def _sweep_frame(t, freq, frames, sample_hz):
+    """The frames' record resampled at ``sample_hz`` in the columns of the body's sweep DataFrame."""
+    tu = np.arange(0.0, t[-1] + 0.5 / sample_hz, 1.0 / sample_hz)
+    cols = {"t_s": tu, "freq_hz": np.interp(tu, t, freq)}
+    for j, c in enumerate(("x1", "x2", "y1", "y2")):  # the record's frame channels: x1, x2, y1, y2
+        cols[f"{c}_m"] = np.interp(tu, t, frames[:, j])
+        cols[f"v{c}_m_s"] = np.interp(tu, t, frames[:, 4 + j])
+        cols[f"a{c}_m_s2"] = np.interp(tu, t, frames[:, 8 + j])
+    df = pd.DataFrame(cols)
+    for c in ("ax1", "ax2", "ay1", "ay2"):
+        df[f"{c}_g"] = df[f"{c}_m_s2"] / G0
+    df.attrs.update({"sample_hz": sample_hz, "coupled": True})
+    return df
 
 
 __all__ = ["simulate_coupled_runup"]

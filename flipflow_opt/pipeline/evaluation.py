@@ -159,11 +159,7 @@ def evaluate_with_panel(design: Design):
         return rec, (None if coupled is None or not coupled.ok else coupled.panels[worst_orientation(coupled)])
     try:
         body, r, motion = end_motion(design)
-        rec = {m: None for m in METRICS}
-        rec.update(body_metrics(design, body, r))
-        rec["startup_max_displacement_m"] = (startup_max_displacement(design, body) if design.startup.enabled
-                                             else None)
-        rec.update(runup_metrics(design))
+        rec = _frame_record(design, body, r)
         res = simulate_panel(design.panel, motion, design.solver)
     except Exception as err:  # noqa: BLE001 - any failure of the models is a failed design
         return _failed(f"{type(err).__name__}: {err}".splitlines()[0] + _where(err)), None
@@ -172,13 +168,24 @@ def evaluate_with_panel(design: Design):
     for name, key in _PANEL_KEYS.items():
         rec[name] = float(res.summary[key])
         rec[f"panel_fixed_to_floating_{name.removeprefix('panel_')}"] = rec[name]
-    rec["panel_converged"] = bool(res.converged)
-    rec["panel_period_multiple"] = res.period_multiple
-    rec["panel_orbit"] = res.orbit
-    rec["panel_n_elements"] = design.panel.n_elements
-    rec["coupling"] = "one-way"
-    rec["status"] = "ok"
-    return rec, res
+    return _finish(rec, design, res), res
+
+
+def _frame_record(design: Design, body, r) -> dict:
+    """A record with the frame, start-up and run-up metrics of the frames' response ``r`` filled."""
+    rec = {m: None for m in METRICS}
+    rec.update(body_metrics(design, body, r))
+    rec["startup_max_displacement_m"] = startup_max_displacement(design, body) if design.startup.enabled else None
+    rec.update(runup_metrics(design))
+    return rec
+
+
+def _finish(rec: dict, design: Design, res) -> dict:
+    """The orbit, mesh, coupling and status entries of a record whose panel run ``res`` succeeded."""
+    rec.update(panel_converged=bool(res.converged), panel_period_multiple=res.period_multiple,
+               panel_orbit=res.orbit, panel_n_elements=design.panel.n_elements, coupling=design.coupling,
+               status="ok")
+    return rec
 
 
 def runup_metrics(design: Design) -> dict:
@@ -212,14 +219,8 @@ def evaluate_coupled(design: Design):
     from flipflow_opt.pipeline.coupled import beam_metrics, simulate_coupled
 
     try:
-        body = design.effective_body()
         res = simulate_coupled(design)
-        rec = {m: None for m in METRICS}
-        if res.ok:
-            rec.update(body_metrics(design, body, res.harmonics))
-            rec["startup_max_displacement_m"] = (startup_max_displacement(design, body) if design.startup.enabled
-                                                 else None)
-            rec.update(runup_metrics(design))
+        rec = _frame_record(design, design.effective_body(), res.harmonics) if res.ok else None
     except Exception as err:  # noqa: BLE001 - any failure of the models is a failed design
         return _failed(f"{type(err).__name__}: {err}".splitlines()[0] + _where(err)), None
     if not res.ok:
@@ -229,13 +230,7 @@ def evaluate_coupled(design: Design):
             rec[f"panel_{o}_{name.removeprefix('panel_')}"] = float(p.summary[key])
         rec[name] = max(float(p.summary[key]) for p in res.panels.values())
     rec.update(beam_metrics(res.beams))
-    rec["panel_converged"] = bool(res.converged)
-    rec["panel_period_multiple"] = res.period_multiple
-    rec["panel_orbit"] = res.orbit
-    rec["panel_n_elements"] = design.panel.n_elements
-    rec["coupling"] = "two-way"
-    rec["status"] = "ok"
-    return rec, res
+    return _finish(rec, design, res), res
 
 
 def _where(err: Exception) -> str:
