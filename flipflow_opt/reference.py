@@ -17,3 +17,15 @@ STEADY_PEARSON = {"fixed": 0.99807, "floating": 0.99886}
 PANEL_REDUCTION_PCT = {"xi": {"panel_max_acceleration_g": 11.8, "panel_max_stress_pa": 1.2},
                        "z": {"panel_max_displacement_m": 7.2, "panel_max_velocity_m_s": 5.6,
                              "panel_max_acceleration_g": 5.1, "panel_max_stress_pa": 0.5}}
+
+#: Steady working condition (ξ = 0.1, z = 10, 425.78 Pa; sect. IV.B, Fig 10): the panel's five figures, with
+#: the metric each is read as. "Max deflection 26.32 mm" is read as the largest displacement from the static
+#: loaded shape (the first round's calibration target); the stresses as the mid-span and edge sections'.
+PANEL_STEADY = {"panel_max_displacement_m": 26.32e-3, "panel_max_velocity_m_s": 2.194,
+                "panel_max_acceleration_g": 48.4, "panel_mid_stress_pa": 102.5e3, "panel_edge_stress_pa": 263.2e3}
+
+#: Fig 11: the mid-section's largest acceleration [g] at ξ = 0.03 and ξ = 0.2 (z = 10).
+FIG11_ACCELERATION_G = {0.03: 39.0, 0.2: 32.0}
+
+#: Sect. IV.D: R² of the eq 30 regression of the panel's largest acceleration on ξ (the one R² the paper gives).
+REGRESSION_R2_ACCELERATION_XI = 0.98066

@@ -1,0 +1,269 @@
+"""Study kind ``ledger``: every figure of the paper the project can compute, beside the project's one-way and
+two-way values (``paper_ledger.csv``, ``report.md``).
+
+Rows (the paper's values from :mod:`flipflow_opt.reference`, read when the study runs, so the table is
+computed, not copied):
+
+- Table 3: the two x resonances and the frames' peak accelerations at them, from the body's 0–25 Hz / 6 s
+  sweep at Table 2's damping (ξ = 0.03, z = 12) with the body study's eccentric moment (fitted to the
+  experiment's fixed-frame first-resonance 0.351 g: that row is *calibrated*, the rest *predicted*);
+  two-way: the same sweep with the deck's panels attached
+  (:func:`flipflow_opt.pipeline.coupled_runup.simulate_coupled_runup`), a *held-out* check;
+- the steady condition's phase difference between the frames (114.55° simulated, 113.23° measured);
+- the panel's five figures at the steady condition (:data:`flipflow_opt.reference.PANEL_STEADY`, each with the
+  metric it is read as), labelled as ``Design.from_paper()``'s calibration used them;
+- Fig 11's acceleration at ξ = 0.03 and 0.2, the ξ and z sensitivities (the largest reduction over the
+  sweep, :func:`surrogates.percentage_reduction`) and the eq 30 regression's R² of acceleration on ξ.
+
+Each row has its relative error and whether it is within the ledger's goal (15 % for a figure; for a
+damping trend — a sensitivity — within 2× of the paper's).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pandas as pd
+from pydantic import Field
+
+from flipflow_opt import reference
+from flipflow_opt.body.params import PAPER_TABLE2, Exciter
+from flipflow_opt.body.profiles import LinearRamp
+from flipflow_opt.body.sweep import simulate_sweep
+from flipflow_opt.body.sweep_analysis import analyse_sweep
+from flipflow_opt.pipeline.batch import evaluate_many
+from flipflow_opt.study.config import ConfigModel, StudyConfig, register_study_kind, with_key_prefix
+from flipflow_opt.study.output import Progress, staged_output_dir, write_json
+from flipflow_opt.study.panel_study import sweep_designs, table3_eccentric_moment
+from flipflow_opt.study.plots import markdown_table
+from flipflow_opt.study.provenance import provenance
+
+#: the ledger's goals: a figure within 15 %, a damping trend within 2× of the paper's
+FIGURE_TOLERANCE = 0.15
+TREND_FACTOR = 2.0
+COUPLINGS = ("one-way", "two-way")
+
+
+class LedgerSpec(ConfigModel):
+    """``[ledger]``: the couplings to compute and the damping sweeps of the sensitivity rows."""
+
+    couplings: list[Literal["one-way", "two-way"]] = Field(default=list(COUPLINGS), min_length=1)
+    xi_values: list[float] = Field(default=[0.03, 0.07, 0.11, 0.15, 0.2], min_length=4)
+    z_for_xi: float = 10.0
+    z_values: list[float] = Field(default=[10.0, 15.0, 20.0, 25.0], min_length=2)
+    xi_for_z: float = 0.03
+    table3: bool = True
+
+
+class LedgerStudyConfig(StudyConfig):
+    """Schema of ``study.kind = "ledger"``."""
+
+    ledger: LedgerSpec = LedgerSpec()
+    processes: int | None = Field(default=None, ge=1, le=256)
+
+    def check_physics(self) -> None:
+        design = self.machine.build_design()
+        s = self.ledger
+        with_key_prefix("ledger.xi_values", lambda: sweep_designs(design, s.xi_values, "xi_x", "z_x", s.z_for_xi))
+        with_key_prefix("ledger.z_values", lambda: sweep_designs(design, s.z_values, "z_x", "xi_x", s.xi_for_z))
+
+
+def _row(group, figure, paper, paper_source, reading, values, label, kind="figure", paper_simulation=None):
+    row = {"group": group, "figure": figure, "paper": paper, "paper_source": paper_source,
+           "paper_simulation": paper_simulation, "reading": reading, "label": label, "kind": kind}
+    for c in COUPLINGS:
+        v = values.get(c)
+        row[c] = v
+        if v is None or paper in (None, 0):
+            row[f"error_{c}"] = None
+            row[f"goal_{c}"] = None
+        elif kind == "trend":
+            ratio = v / paper if paper else None
+            row[f"error_{c}"] = None if ratio is None else ratio - 1.0
+            row[f"goal_{c}"] = bool(ratio is not None and 1.0 / TREND_FACTOR <= ratio <= TREND_FACTOR)
+        else:
+            row[f"error_{c}"] = v / paper - 1.0
+            row[f"goal_{c}"] = bool(abs(v / paper - 1.0) <= FIGURE_TOLERANCE)
+    return row
+
+
+def table3_body(body):
+    """The machine's body with Table 2's damping (ξ = 0.03, z = 12 in x and y), the condition of Table 3's sweep; a
+    fractional x shear spring keeps its own damping."""
+    t = PAPER_TABLE2
+    kw = {"xi_y": t["xi"], "z_x": t["z"], "z_y": t["z"]}
+    if body.shear_x is None:
+        kw["xi_x"] = t["xi"]
+    return dataclasses.replace(body, **kw)
+
+
+def _table3_rows(design, couplings, m0e):
+    """Table 3 rows: the sweep's resonances and peak accelerations, one-way (the body) and two-way (panels on),
+    at Table 2's damping."""
+    from flipflow_opt.pipeline.coupled_runup import simulate_coupled_runup
+
+    profile = LinearRamp(0.0, 25.0, 6.0)
+    body = table3_body(design.body)
+    tabs = {}
+    if "one-way" in couplings:
+        tabs["one-way"] = analyse_sweep(simulate_sweep(body, Exciter.eccentric(m0e), profile))
+    if "two-way" in couplings:
+        d = dataclasses.replace(design, body=body, exciter=Exciter.eccentric(m0e))
+        out = simulate_coupled_runup(d, profile=profile, duration_s=6.0)
+        if out["status"] != "ok":
+            raise RuntimeError(f"the coupled Table 3 sweep failed: {out['status']}")
+        tabs["two-way"] = analyse_sweep(out["sweep"])
+    t3 = reference.TABLE3
+    rows = []
+    for i in range(2):
+        for key, col, what in (("freq_hz", "freq_hz", f"resonance {i + 1} [Hz]"),
+                               ("fixed_g", "acc_fixed_g", f"fixed frame peak acceleration at resonance {i + 1} [g]"),
+                               ("floating_g", "acc_floating_g",
+                                f"floating frame peak acceleration at resonance {i + 1} [g]")):
+            values = {c: float(tab[col].iloc[i]) for c, tab in tabs.items()}
+            label = "calibrated (one-way: the body study's eccentric moment); two-way held out" if (
+                key == "fixed_g" and i == 0) else "predicted (one-way); two-way held out"
+            rows.append(_row("Table 3", what, t3["experiment"][key][i], "Table 3, experiment",
+                             "0–25 Hz in 6 s, the body study's eccentric moment", values, label,
+                             paper_simulation=t3["simulation"][key][i]))
+    return rows
+
+
+def _reduction(df, col, metric):
+    from surrogates import percentage_reduction
+
+    ok = df[df["status"] == "ok"]
+    if len(ok) < 2:
+        return None
+    _, red = percentage_reduction(ok[col].to_numpy(float), ok[metric].to_numpy(float))
+    return float(np.max(red))
+
+
+def _r2(df, col, metric):
+    from surrogates import ExponentialDecay
+
+    ok = df[df["status"] == "ok"]
+    if len(ok) < 4:
+        return None
+    try:
+        return float(ExponentialDecay.fit(ok[col].to_numpy(float), ok[metric].to_numpy(float)).r2)
+    except Exception:  # noqa: BLE001 - a fit that fails is a missing figure, stated as such
+        return None
+
+
+def build_ledger(design, spec: LedgerSpec, *, processes=None, quiet=True, m0e_body: float | None = None):
+    """The ledger's rows (a DataFrame) for ``design`` (the steady condition's machine) and the spec."""
+    couplings = list(dict.fromkeys(spec.couplings))
+    m0e = table3_eccentric_moment(table3_body(design.body)) if m0e_body is None else m0e_body
+    rows = _table3_rows(design, couplings, m0e) if spec.table3 else []
+    # steady condition, ξ and z sweeps: one batch per coupling
+    xi_d = sweep_designs(design, spec.xi_values, "xi_x", "z_x", spec.z_for_xi)
+    z_d = sweep_designs(design, spec.z_values, "z_x", "xi_x", spec.xi_for_z)
+    point, sx, sz = {}, {}, {}
+    for c in couplings:
+        batch = [dataclasses.replace(d, coupling=c) for d in [design, *xi_d, *z_d]]
+        recs = evaluate_many(batch, processes=processes, quiet=quiet)
+        point[c] = recs[0]
+        n_xi = len(xi_d)
+        sx[c] = pd.DataFrame([{"xi_x": v, **r} for v, r in zip(spec.xi_values, recs[1:1 + n_xi])])
+        sz[c] = pd.DataFrame([{"z_x": v, **r} for v, r in zip(spec.z_values, recs[1 + n_xi:])])
+    ph = reference.STEADY_PHASE_DEG
+    rows.append(_row("steady condition", "phase difference x1 → x2 [deg]", ph["experiment"], "sect. IV.A, experiment",
+                     "phase_difference_x_deg at the operating frequency", {c: point[c]["phase_difference_x_deg"]
+                                                                          for c in couplings},
+                     "predicted", paper_simulation=ph["simulation"]))
+    cal = {"panel_max_displacement_m", "panel_max_acceleration_g", "panel_mid_stress_pa"}
+    names = {"panel_max_displacement_m": ("max deflection [m]", "largest displacement from the static shape"),
+             "panel_max_velocity_m_s": ("max velocity [m/s]", "largest node speed"),
+             "panel_max_acceleration_g": ("max acceleration [g]", "400 Hz filtered, the whole panel"),
+             "panel_mid_stress_pa": ("equivalent stress over the span [Pa]", "mid-span section, von Mises"),
+             "panel_edge_stress_pa": ("equivalent stress at the edges [Pa]", "clamp sections, von Mises")}
+    for metric, paper in reference.PANEL_STEADY.items():
+        what, reading = names[metric]
+        rows.append(_row("panel, steady condition", what, paper, "sect. IV.B, Fig 10", f"`{metric}`: {reading}",
+                         {c: point[c][metric] for c in couplings},
+                         "calibrated (one-way fit of pipeline/calibrated.py)" if metric in cal else "held out"))
+    for xi, paper in reference.FIG11_ACCELERATION_G.items():
+        vals = {}
+        for c in couplings:
+            hit = sx[c][np.isclose(sx[c]["xi_x"], xi)]
+            vals[c] = float(hit["panel_max_acceleration_g"].iloc[0]) if len(hit) and hit["status"].iloc[0] == "ok" \
+                else None
+        rows.append(_row("damping", f"max acceleration at ξ = {xi:g}, z = {spec.z_for_xi:g} [g]", paper, "Fig 11",
+                         "`panel_max_acceleration_g` (the paper's figure is the mid-section's)", vals, "predicted"))
+    red = reference.PANEL_REDUCTION_PCT
+    for group, df, col, span in (("xi", sx, "xi_x", f"ξ ∈ [{min(spec.xi_values):g}, {max(spec.xi_values):g}]"),
+                                 ("z", sz, "z_x", f"z ∈ [{min(spec.z_values):g}, {max(spec.z_values):g}]")):
+        for metric, paper in red[group].items():
+            vals = {c: _reduction(df[c], col, metric) for c in couplings}
+            rows.append(_row("damping", f"largest reduction of `{metric}` over {span} [%]", paper, "sect. IV.D, Fig 15",
+                             "max of the percentage reduction over the sweep", vals, "predicted", kind="trend"))
+    rows.append(_row("regressions", "R² of eq 30, acceleration on ξ", reference.REGRESSION_R2_ACCELERATION_XI,
+                     "sect. IV.D", "ExponentialDecay fit to the ξ sweep", {c: _r2(sx[c], "xi_x",
+                                                                               "panel_max_acceleration_g")
+                                                                          for c in couplings}, "predicted"))
+    return pd.DataFrame(rows), {"eccentric_moment_table3": m0e, "sweeps_xi": sx, "sweeps_z": sz, "point": point}
+
+
+def _fmt(v, digits=4):
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return "—"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, float):
+        return f"{v:.{digits}g}"
+    return str(v)
+
+
+def write_ledger_report(stage: Path, cfg, ledger: pd.DataFrame, extra: dict) -> None:
+    couplings = [c for c in COUPLINGS if c in cfg.ledger.couplings]
+    lines = [f"# Paper ledger `{cfg.study.name}`", "", cfg.study.description or "", "",
+             "Every figure of the paper the project computes, beside the paper's value (experiment where the paper "
+             "has one; its simulation in `paper_simulation`). Error: project / paper − 1; goal: within "
+             f"{FIGURE_TOLERANCE:.0%} for a figure, within {TREND_FACTOR:g}× for a damping trend. Labels: what the "
+             "machine of `Design.from_paper()` was fitted to (calibrated), what was kept out of that fit (held out), "
+             f"and the rest (predicted). Table 3 uses the body study's eccentric moment "
+             f"{extra['eccentric_moment_table3']:.4g} kg·m; the rest the study's machine "
+             f"(m0e {cfg.machine.build_design().exciter.m0e:.4g} kg·m).", ""]
+    rows = []
+    for _, r in ledger.iterrows():
+        row = {"group": r["group"], "figure": r["figure"], "paper": _fmt(r["paper"]), "label": r["label"]}
+        for c in couplings:
+            row[c] = _fmt(r[c])
+            err = r[f"error_{c}"]
+            row[f"error {c}"] = "—" if err is None or pd.isna(err) else f"{100 * err:+.1f} %"
+            row[f"goal {c}"] = _fmt(r[f"goal_{c}"]) if r[f"goal_{c}"] is not None and not pd.isna(r[f"goal_{c}"]) \
+                else "—"
+        rows.append(row)
+    lines += [markdown_table(rows), ""]
+    for c in couplings:
+        g = ledger[f"goal_{c}"].dropna()
+        lines.append(f"- {c}: {int(g.sum())} of {len(g)} rows within the goal.")
+    lines += ["", "Readings: " + "; ".join(f"{r['figure']}: {r['reading']}" for _, r in ledger.iterrows()
+                                           if r["group"] == "panel, steady condition"), ""]
+    (stage / "report.md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def run_ledger_study(cfg: LedgerStudyConfig, out_dir: Path, *, config_path: str | None = None, quiet: bool = False,
+                     **_options) -> Path:
+    """Run the ledger study and write ``paper_ledger.csv``, the sweeps, ``report.md`` and ``provenance.json``."""
+    prog = Progress(total=2, quiet=quiet)
+    design = cfg.machine.build_design()
+    prog.step("Table 3 sweeps, the steady condition and the damping sweeps")
+    ledger, extra = build_ledger(design, cfg.ledger, processes=cfg.processes, quiet=quiet)
+    prog.step("writing the ledger and the report")
+    with staged_output_dir(out_dir) as stage:
+        ledger.to_csv(stage / "paper_ledger.csv", index=False)
+        for c, df in extra["sweeps_xi"].items():
+            df.to_csv(stage / f"sweep_xi_{c}.csv", index=False)
+        for c, df in extra["sweeps_z"].items():
+            df.to_csv(stage / f"sweep_z_{c}.csv", index=False)
+        write_ledger_report(stage, cfg, ledger, extra)
+        write_json(stage / "provenance.json", provenance(cfg, config_path))
+    return out_dir
+
+
+register_study_kind("ledger", LedgerStudyConfig, run_ledger_study)
