@@ -1,11 +1,12 @@
 """What the two-way coupled deck can reach at the paper's steady condition with one consistent machine.
 
-The body study's eccentric moment (Table 3 calibration, ``table3_eccentric_moment``: not refitted for the
-panel), ``Design.from_paper()``'s body at ξ = 0.1, z = 10 and 13 Hz, the coupled deck at ``--elements``
-(320, mesh-converged), over a grid of panel thickness (``--thickness-mm``) and slack (``--slack-mm``; 0 is a
-straight panel, negative a pre-stretch): the five panel figures of the paper (`flipflow_opt.reference.
-PANEL_STEADY`) and their relative errors, the orbit, and the relative amplitude |x1 − x2|. Then, per figure,
-the grid's value closest to the paper's: the bracket of what this machine reaches within those bounds.
+The body study's eccentric moment (Table 3 calibration, ``table3_eccentric_moment``: not refitted for the panel),
+``Design.from_paper()``'s body at ξ = 0.1, z = 10 and 13 Hz, the coupled deck at ``--elements`` (320,
+mesh-converged), over a grid of panel thickness (``--thickness-mm``) and slack (``--slack-mm``; 0 is a straight panel,
+negative a pre-stretch): the five panel figures of the paper (`flipflow_opt.reference.PANEL_STEADY`; "26.32 mm"
+also read as the deflection from the chord, sag included) and their relative errors, the orbit, and the relative
+amplitude |x1 − x2|. Then, per figure, the grid's value closest to the paper's: the bracket of what this machine
+reaches within those bounds.
 
     python benchmarks/coupled_reach.py [--thickness-mm 4 6 8 10] [--slack-mm -1 0 3 6 9] [--jobs 2]
 """
@@ -44,20 +45,23 @@ def main(argv=None):
                                    panel=dataclasses.replace(base.panel, thickness_m=t * 1e-3, slack_m=s * 1e-3,
                                                              n_elements=args.elements)) for t, s in pts]
     recs = evaluate_many(designs, processes=args.jobs)
-    print("\n| t [mm] | slack [mm] | displacement [mm] | velocity [m/s] | acceleration [g] | mid stress [kPa] | "
-          "edge stress [kPa] | |x1 − x2| [mm] | orbit |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    print("\n| t [mm] | slack [mm] | displacement [mm] | deflection [mm] | velocity [m/s] | acceleration [g] | "
+          "mid stress [kPa] | edge stress [kPa] | |x1 − x2| [mm] | orbit |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for (t, s), r in zip(pts, recs):
         if r["status"] != "ok":
             print(f"| {t:g} | {s:g} | {r['status']} |")
             continue
-        print(f"| {t:g} | {s:g} | {1e3 * r['panel_max_displacement_m']:.2f} | {r['panel_max_velocity_m_s']:.3f} | "
+        print(f"| {t:g} | {s:g} | {1e3 * r['panel_max_displacement_m']:.2f} | "
+              f"{1e3 * r['panel_max_deflection_m']:.2f} | {r['panel_max_velocity_m_s']:.3f} | "
               f"{r['panel_max_acceleration_g']:.2f} | {r['panel_mid_stress_pa'] / 1e3:.1f} | "
               f"{r['panel_edge_stress_pa'] / 1e3:.1f} | {1e3 * r['relative_displacement_x_m']:.3f} | "
               f"{r['panel_orbit']} |")
     print("\nclosest grid value to each paper figure:")
     ok = [(p, r) for p, r in zip(pts, recs) if r["status"] == "ok"]
-    for metric, paper in FIG.items():
+    figures = dict(FIG)
+    figures["panel_max_deflection_m"] = FIG["panel_max_displacement_m"]  # the other reading of "26.32 mm"
+    for metric, paper in figures.items():
         (t, s), r = min(ok, key=lambda pr: abs(pr[1][metric] / paper - 1))
         lo = min(r_[metric] for _, r_ in ok)
         hi = max(r_[metric] for _, r_ in ok)

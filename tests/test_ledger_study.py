@@ -27,7 +27,7 @@ def ledger():
 
 def test_every_row_has_its_paper_value_label_and_both_couplings(ledger):
     df, extra = ledger
-    assert len(df) == 21
+    assert len(df) == 23
     assert df["label"].str.len().min() > 0 and df["paper"].notna().all()
     assert set(df["group"]) == {"Table 3", "steady condition", "panel, steady condition", "damping", "regressions"}
     for c in ("one-way", "two-way"):

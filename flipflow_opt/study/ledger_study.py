@@ -30,14 +30,14 @@ import pandas as pd
 from pydantic import Field
 
 from flipflow_opt import reference
-from flipflow_opt.body.params import PAPER_TABLE2, Exciter
+from flipflow_opt.body.params import Exciter
 from flipflow_opt.body.profiles import LinearRamp
 from flipflow_opt.body.sweep import simulate_sweep
 from flipflow_opt.body.sweep_analysis import analyse_sweep
 from flipflow_opt.pipeline.batch import evaluate_many
 from flipflow_opt.study.config import ConfigModel, StudyConfig, register_study_kind, with_key_prefix
 from flipflow_opt.study.output import Progress, staged_output_dir, write_json
-from flipflow_opt.study.panel_study import sweep_designs, table3_eccentric_moment
+from flipflow_opt.study.panel_study import sweep_designs, table3_body, table3_eccentric_moment
 from flipflow_opt.study.plots import markdown_table
 from flipflow_opt.study.provenance import provenance
 
@@ -90,16 +90,6 @@ def _row(group, figure, paper, paper_source, reading, values, label, kind="figur
     return row
 
 
-def table3_body(body):
-    """The machine's body with Table 2's damping (ξ = 0.03, z = 12 in x and y), the condition of Table 3's sweep; a
-    fractional x shear spring keeps its own damping."""
-    t = PAPER_TABLE2
-    kw = {"xi_y": t["xi"], "z_x": t["z"], "z_y": t["z"]}
-    if body.shear_x is None:
-        kw["xi_x"] = t["xi"]
-    return dataclasses.replace(body, **kw)
-
-
 def _table3_rows(design, couplings, m0e):
     """Table 3 rows: the sweep's resonances and peak accelerations, one-way (the body) and two-way (panels on),
     at Table 2's damping."""
@@ -130,6 +120,58 @@ def _table3_rows(design, couplings, m0e):
                              "0–25 Hz in 6 s, the body study's eccentric moment", values, label,
                              paper_simulation=t3["simulation"][key][i]))
     return rows
+
+
+def _phase(design, coupling):
+    from flipflow_opt.pipeline.evaluation import evaluate
+
+    rec = evaluate(dataclasses.replace(design, coupling=coupling))
+    return rec["phase_difference_x_deg"] if rec["status"] == "ok" else None
+
+
+def implied_frequency(design, coupling: str, phase_deg: float, bracket=(12.0, 13.6), tol_hz: float = 0.005,
+                      max_iter: int = 12):
+    """The operating frequency [Hz] at which the frames' phase difference is ``phase_deg`` (one-way: the body's
+    harmonic response; two-way: the coupled run's fundamental), by bisection on ``bracket``; None if the phase
+    does not cross it there or a run fails."""
+    lo, hi = bracket
+
+    def g(f):
+        p = _phase(dataclasses.replace(design, operating_hz=f), coupling)
+        return None if p is None else p - phase_deg
+
+    glo, ghi = g(lo), g(hi)
+    if glo is None or ghi is None or glo * ghi > 0:
+        return None
+    for _ in range(max_iter):
+        mid = 0.5 * (lo + hi)
+        gm = g(mid)
+        if gm is None:
+            return None
+        if gm * glo <= 0:
+            hi, ghi = mid, gm
+        else:
+            lo, glo = mid, gm
+        if hi - lo < tol_hz:
+            break
+    return lo - glo * (hi - lo) / (ghi - glo)
+
+
+def _phase_rows(design, couplings, m0e, processes, quiet):
+    """The steady condition's phase: Fig 7 is the frame model's verification (sect. IV.A) with Table 2's
+    parameters — ξ = 0.03, z = 12 (Table 2's "relative damping 12") — at "about 13 Hz", so its phase is computed
+    at Table 2's damping with the body study's eccentric moment, at the operating frequency and as the
+    frequency at which the paper's simulated 114.55° is reached."""
+    d = dataclasses.replace(design, body=table3_body(design.body), exciter=Exciter.eccentric(m0e))
+    ph = reference.STEADY_PHASE_DEG
+    at_f = {c: _phase(d, c) for c in couplings}
+    implied = {c: implied_frequency(d, c, ph["simulation"]) for c in couplings}
+    reading = "Table 2's damping (ξ = 0.03, z = 12), the body study's eccentric moment"
+    return [_row("steady condition", f"phase difference x1 → x2 at {design.operating_hz:g} Hz [deg]",
+                 ph["experiment"], "sect. IV.A, Fig 7, experiment", reading, at_f, "predicted",
+                 paper_simulation=ph["simulation"]),
+            _row("steady condition", "operating frequency of the paper's 114.55° [Hz]", design.operating_hz,
+                 "sect. IV.A: \"about 13 Hz\"", reading + "; bisection on the phase", implied, "predicted")]
 
 
 def _reduction(df, col, metric):
@@ -170,11 +212,7 @@ def build_ledger(design, spec: LedgerSpec, *, processes=None, quiet=True, m0e_bo
         n_xi = len(xi_d)
         sx[c] = pd.DataFrame([{"xi_x": v, **r} for v, r in zip(spec.xi_values, recs[1:1 + n_xi])])
         sz[c] = pd.DataFrame([{"z_x": v, **r} for v, r in zip(spec.z_values, recs[1 + n_xi:])])
-    ph = reference.STEADY_PHASE_DEG
-    rows.append(_row("steady condition", "phase difference x1 → x2 [deg]", ph["experiment"], "sect. IV.A, experiment",
-                     "phase_difference_x_deg at the operating frequency", {c: point[c]["phase_difference_x_deg"]
-                                                                          for c in couplings},
-                     "predicted", paper_simulation=ph["simulation"]))
+    rows += _phase_rows(design, couplings, m0e, processes, quiet)
     cal = {"panel_max_displacement_m", "panel_max_acceleration_g", "panel_mid_stress_pa"}
     names = {"panel_max_displacement_m": ("max deflection [m]", "largest displacement from the static shape"),
              "panel_max_velocity_m_s": ("max velocity [m/s]", "largest node speed"),
@@ -186,6 +224,12 @@ def build_ledger(design, spec: LedgerSpec, *, processes=None, quiet=True, m0e_bo
         rows.append(_row("panel, steady condition", what, paper, "sect. IV.B, Fig 10", f"`{metric}`: {reading}",
                          {c: point[c][metric] for c in couplings},
                          "calibrated (one-way fit of pipeline/calibrated.py)" if metric in cal else "held out"))
+    paper = reference.PANEL_STEADY["panel_max_displacement_m"]
+    rows.append(_row("panel, steady condition", "max deflection, the other reading [m]", paper, "sect. IV.B, Fig 10",
+                     "`panel_max_deflection_m`: the deflection normal to the chord between the beams, the static sag "
+                     "included (\"the maximum deformation ... in the middle of the screen panel with the deflection "
+                     "of 26.32 mm\": an FE nephogram's deformation from the flat, unloaded panel)",
+                     {c: point[c]["panel_max_deflection_m"] for c in couplings}, "predicted"))
     for xi, paper in reference.FIG11_ACCELERATION_G.items():
         vals = {}
         for c in couplings:

@@ -55,6 +55,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
                                                f"{design.solver.filter_hz:g} Hz"},
         ]), "",
     ]
+    lines += _inputs_table(cfg, design, m0e_body)
     if cal is not None:
         rows = []
         for r in cal.table():
@@ -67,11 +68,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
         lines += [
             "## Calibration", "",
             f"Least squares on relative residuals from the best of {len(cal.starts)} starting points "
-            f"({cal.n_evaluations} evaluations; {cal.message}; success: {cal.success}). The 26.32 mm is compared with "
-            "`panel_max_displacement_m`, the largest displacement from the static loaded shape: the paper's Fig 10a "
-            "is the displacement field of an explicit dynamic run that starts from the installed, loaded panel, so "
-            "it measures motion about the loaded shape and not the static sag, which `panel_max_deflection_m` "
-            "includes.", "",
+            f"({cal.n_evaluations} evaluations; {cal.message}; success: {cal.success}). " + _reading(cfg), "",
             markdown_table(rows), "",
             "Frozen before the fit (the full list is in `calibration.json`): "
             + ", ".join(f"`{k}` = {cal.frozen[k]}" for k in frozen_keys if k in cal.frozen) + ".", "",
@@ -148,6 +145,68 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
 def _at(df, col, value, metric):
     sel = df[np.isclose(df[col].astype(float), value) & (df["status"] == "ok")]
     return float(sel[metric].iloc[0]) if len(sel) else None
+
+
+def _reading(cfg) -> str:
+    """How the paper's 26.32 mm is read in this study (by the metric its calibration names)."""
+    names = set(cfg.calibration.targets) | set(cfg.calibration.held_out)
+    if "panel_max_deflection_m" in names:
+        return ("The 26.32 mm is compared with `panel_max_deflection_m`, the deflection normal to the chord between "
+                "the beams with the static sag included: the paper's \"maximum deformation ... in the middle of the "
+                "screen panel with the deflection of 26.32 mm\" is an FE nephogram's deformation from the flat, "
+                "unloaded panel.")
+    return ("The 26.32 mm is compared with `panel_max_displacement_m`, the largest displacement from the static "
+            "loaded shape (the first round's reading: the motion about the loaded shape, without the static sag that "
+            "`panel_max_deflection_m` includes).")
+
+
+def _inputs_table(cfg, design, m0e_body) -> list[str]:
+    """What is fixed (from the paper, from the body study, as an assumption), what is fitted and what is held out,
+    stated before any fit."""
+    c = cfg.calibration
+    b, p, deck, sv = design.body, design.panel, design.deck, design.solver
+    m = p.material
+    fitted = set(c.unknowns) if c.enabled else set()
+
+    def status(path, default):
+        return "fitted" if path in fitted else default
+
+    m0e_src = ("fixed from the body study (Table 3 calibration, computed in this run)"
+               if c.eccentric_moment == "table3" else "set in the config")
+    rows = [
+        {"input": "Table 1: Mooney–Rivlin C10, C01, density", "value": f"{m.C10:g} Pa, {m.C01:g} Pa, {m.rho:g} kg/m³",
+         "status": "fixed from the paper"},
+        {"input": "Table 2: m1, m2, k1x, k2x", "value": f"{b.m1:g} kg, {b.m2:g} kg, {b.k1x:g} N/m, {b.k2x:g} N/m",
+         "status": "fixed from the paper"},
+        {"input": "load (eq 27 at 18 t/h)", "value": f"{p.pressure_pa:g} Pa", "status": "fixed from the paper"},
+        {"input": "exciter eccentric moment", "value": f"{design.exciter.m0e:.5g} kg·m (Table 3: {m0e_body:.5g})",
+         "status": status("exciter.m0e", m0e_src)},
+        {"input": "steady condition: damping, frequency",
+         "value": f"ξ = {b.xi_x_effective:.4g}, z = {b.z_x:g} (sect. IV.B states ξ = 0.1, z = 10 for the panel "
+                  f"figures), {design.operating_hz:g} Hz (\"about 13 Hz\")", "status": "chosen, stated"},
+        {"input": "panel loss factor, carrier damping", "value": f"{p.loss_factor:g}, {p.carrier_damping_ratio:g} at "
+                                                                f"{p.damping_ref_hz:g} Hz",
+         "status": "fixed assumption (the paper gives no panel damping)"},
+        {"input": "acceleration filter", "value": f"{sv.filter_order}th-order Butterworth at {sv.filter_hz:g} Hz",
+         "status": "fixed assumption (the rig sampled at 1 kHz)"},
+        {"input": "span, deck", "value": f"{p.span_m:g} m; {deck.n_panels} panels, {deck.width_m:g} m wide, "
+                                         f"{deck.pattern}", "status": "fixed assumption"},
+        {"input": "coupling", "value": design.coupling, "status": "model choice"},
+        {"input": "panel thickness", "value": f"{1e3 * p.thickness_m:.4g} mm",
+         "status": status("panel.thickness_m", "fixed")},
+        {"input": "panel slack", "value": f"{1e3 * p.slack_m:.4g} mm", "status": status("panel.slack_m", "fixed")},
+        {"input": "clamps", "value": f"left {p.left_clamp}, right {p.right_clamp}", "status": "fixed assumption"},
+    ]
+    for name, bounds in c.unknowns.items():
+        if c.enabled and name not in ("exciter.m0e", "panel.thickness_m", "panel.slack_m"):
+            rows.append({"input": name, "value": "", "status": f"fitted in {bounds}"})
+    fig = [{"figure": n, "paper": f"{v:.5g}", "role": "fitted" if c.enabled else "target (not fitted in this run)"}
+           for n, v in c.targets.items()]
+    fig += [{"figure": n, "paper": f"{v:.5g}", "role": "held out"} for n, v in c.held_out.items()]
+    bounds = "; ".join(f"`{k}` in [{v[0]:g}, {v[1]:g}]" for k, v in c.unknowns.items()) if c.enabled else "none"
+    return ["## What is fixed, what is fitted, what is held out", "",
+            "Stated before the fit (changing a fixed input needs a physical argument written next to the change). "
+            f"Fitted unknowns: {bounds}.", "", markdown_table(rows), "", markdown_table(fig), "", _reading(cfg), ""]
 
 
 def _paper_figures_without_fit(cfg, point_rec) -> list[str]:

@@ -10,16 +10,17 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import pandas as pd
 from pydantic import Field
 
 from flipflow_opt.body import Exciter, LinearRamp, ScreenBody, analyse_sweep, simulate_sweep
-from flipflow_opt.panel import simulate_panel
+from flipflow_opt.body.params import PAPER_TABLE2
 from flipflow_opt.pipeline import evaluate_many
 from flipflow_opt.pipeline.calibrate import DEFAULT_UNKNOWNS, PAPER_PANEL_HELD_OUT, PAPER_PANEL_TARGETS, calibrate
-from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS, end_motion, evaluate_with_panel
+from flipflow_opt.pipeline.evaluation import NUMERIC_METRICS, evaluate_with_panel
 from flipflow_opt.reference import TABLE3
 from flipflow_opt.study import plots
 from flipflow_opt.study.config import ConfigModel, StudyConfig, config_error, register_study_kind, with_key_prefix
@@ -35,6 +36,9 @@ class CalibrationSpec(ConfigModel):
     targets: dict[str, float] = Field(default=dict(PAPER_PANEL_TARGETS))
     held_out: dict[str, float] = Field(default=dict(PAPER_PANEL_HELD_OUT))
     n_starts: int = Field(default=12, ge=1, le=1000)
+    #: where the eccentric moment comes from: the config's ``[machine.exciter]`` (or an unknown), or the body
+    #: study's Table 3 calibration computed at run time (one machine for the body and the panel)
+    eccentric_moment: Literal["config", "table3"] = "config"
     max_iterations: int = Field(default=15, ge=1, le=1000)
     fd_step: float = Field(default=0.01, gt=0.0, le=0.5)
 
@@ -91,6 +95,16 @@ class PanelStudyConfig(StudyConfig):
                                f"no more unknowns than fitted figures ({len(c.targets)})")
 
 
+def table3_body(body: ScreenBody) -> ScreenBody:
+    """The machine's body with Table 2's damping (ξ = 0.03, z = 12 in x and y), the condition of Table 3's sweep;
+    a fractional x shear spring keeps its own damping."""
+    t = PAPER_TABLE2
+    kw = {"xi_y": t["xi"], "z_x": t["z"], "z_y": t["z"]}
+    if body.shear_x is None:
+        kw["xi_x"] = t["xi"]
+    return dataclasses.replace(body, **kw)
+
+
 def table3_eccentric_moment(body: ScreenBody) -> float:
     """The body study's eccentric moment: the 6 s 0–25 Hz linear-ramp sweep fitted to the experiment's
     fixed-frame first-resonance acceleration (0.351 g) — exact rescaling, the model is linear in m0e."""
@@ -120,6 +134,9 @@ def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | 
     prog = Progress(total=6, quiet=quiet)
     design = cfg.machine.build_design()
     c = cfg.calibration
+    m0e_body = table3_eccentric_moment(table3_body(design.body))
+    if c.eccentric_moment == "table3":
+        design = dataclasses.replace(design, exciter=Exciter.eccentric(m0e_body))
     cal = None
     prog.step("calibration" if c.enabled else "calibration disabled: configured design used as is")
     if c.enabled:
@@ -149,7 +166,7 @@ def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | 
                       for v in s.distribution_xi]
                      + [(f"z = {v:g}", sweep_designs(design, [v], "z_x", "xi_x", s.xi_for_z)[0])
                         for v in s.distribution_z]):
-        dists[label] = simulate_panel(d.panel, end_motion(d)[2], d.solver)
+        dists[label] = evaluate_with_panel(d)[1]  # the worse orientation's strip when two-way
 
     prog.step("operating-frequency sensitivity")
     f_designs = [dataclasses.replace(design, operating_hz=f) for f in cfg.frequency.values_hz]
@@ -157,7 +174,6 @@ def run_panel_study(cfg: PanelStudyConfig, out_dir: Path, *, config_path: str | 
                          zip(cfg.frequency.values_hz, evaluate_many(f_designs, processes=cfg.processes, quiet=quiet))])
 
     prog.step("writing tables, figures and report")
-    m0e_body = table3_eccentric_moment(ScreenBody.from_paper())
     with staged_output_dir(out_dir) as stage:
         if cal is not None:
             pd.DataFrame(cal.table()).to_csv(stage / "calibration.csv", index=False)

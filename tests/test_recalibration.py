@@ -1,0 +1,67 @@
+"""The recalibration on the coupled deck (studies/tang2020_recalibration.toml): the calibration recovers a known
+geometry from synthetic targets of the coupled model; the panel study states what is fixed, fitted and held
+out before the fit."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from flipflow_opt.body.params import Exciter
+from flipflow_opt.pipeline.calibrate import calibrate
+from flipflow_opt.pipeline.design import Design
+from flipflow_opt.pipeline.evaluation import evaluate
+
+TARGETS = ("panel_max_deflection_m", "panel_mid_stress_pa", "panel_edge_stress_pa")
+
+
+def coupled(thickness_m, slack_m):
+    d = Design.from_paper()
+    return dataclasses.replace(d, coupling="two-way", exciter=Exciter.eccentric(0.0203),
+                               panel=dataclasses.replace(d.panel, n_elements=20, thickness_m=thickness_m,
+                                                         slack_m=slack_m))
+
+
+def test_the_calibration_recovers_a_known_geometry_of_the_coupled_deck():
+    """Synthetic targets from the coupled model at 6 mm and 3 mm slack (20-element strips): fitted from a start
+    at 5 mm and 5 mm, the thickness and slack come back within 2 %."""
+    truth = evaluate(coupled(0.006, 0.003))
+    assert truth["status"] == "ok" and truth["coupling"] == "two-way"
+    targets = {k: truth[k] for k in TARGETS}
+    cal = calibrate(coupled(0.005, 0.005), {"panel.thickness_m": (0.004, 0.010), "panel.slack_m": (0.0, 0.009)},
+                    targets, {"panel_max_velocity_m_s": truth["panel_max_velocity_m_s"]},
+                    n_starts=1, max_iterations=30, fd_step=0.01, processes=1, quiet=True)
+    t, _ = cal.fitted["panel.thickness_m"]
+    s, _ = cal.fitted["panel.slack_m"]
+    assert t == pytest.approx(0.006, rel=0.02)
+    assert s == pytest.approx(0.003, rel=0.02)
+    assert all(abs(r["rel_error"]) < 0.01 for r in cal.residuals)
+
+
+def test_a_two_way_panel_study_states_its_inputs_and_takes_the_body_studys_eccentric_moment(tmp_path, flipflow):
+    """A small two-way recalibration study: ``eccentric_moment = "table3"`` puts the body study's Table 3
+    calibration on the machine, and the report's first section lists every input as fixed (paper, body study,
+    assumption), fitted or held out."""
+    import pandas as pd
+    from test_panel_study import SMALL
+
+    text = (SMALL.replace('name = "small_panel"', 'name = "recal"')
+            .replace('operating_hz = 13.0\n', 'operating_hz = 13.0\ncoupling = "two-way"\n')
+            .replace("[calibration]\n", '[calibration]\neccentric_moment = "table3"\n')
+            .replace('"exciter.m0e" = [0.06, 0.09]\n', '"panel.thickness_m" = [0.004, 0.008]\n')
+            .replace("panel_max_acceleration_g = 48.4\n", "panel_max_deflection_m = 0.02632\n"))
+    cfg = tmp_path / "recal.toml"
+    cfg.write_text(text)
+    proc = flipflow("run", cfg, "--results-dir", tmp_path / "results", "--quiet", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    out = tmp_path / "results" / "recal"
+    report = (out / "report.md").read_text()
+    section = report.split("## What is fixed, what is fitted, what is held out", 1)[1].split("\n## ", 1)[0]
+    assert "fixed from the body study (Table 3 calibration" in section
+    assert "| panel thickness |" in section and "fitted" in section.split("| panel thickness |", 1)[1].split("\n")[0]
+    assert "| coupling | two-way |" in section
+    assert "`panel_max_deflection_m`, the deflection normal to the chord" in section
+    rec = pd.read_csv(out / "calibrated_metrics.csv").iloc[0]
+    assert rec["coupling"] == "two-way"
+    assert rec["panel_floating_to_fixed_max_acceleration_g"] > 0
