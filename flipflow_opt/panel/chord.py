@@ -41,7 +41,9 @@ def _state(spec: PanelSpec, x, y, settings):
     return x, y
 
 
-def _nodal_forces(prm, x, y):
+def nodal_forces(prm, x, y):
+    """The strip's internal nodal forces ``(f_x0, f_y0, f_x1, …)`` [N per m of width] at rest at ``x, y`` for
+    the kernel parameters ``prm``."""
     n1 = x.size
     z = np.zeros(n1)
     fx, fy = np.empty(n1), np.empty(n1)
@@ -56,7 +58,7 @@ def end_forces(spec: PanelSpec, x=None, y=None, settings: SolverSettings | None 
     At the static state their sum is the strip's weight and pressure load; the horizontal parts are its
     pre-tension pulling the beams together (``F_x,L > 0``, ``F_x,R < 0``)."""
     x, y = _state(spec, x, y, settings)
-    f = _nodal_forces(kernel_parameters(spec), x, y)
+    f = nodal_forces(kernel_parameters(spec), x, y)
     return np.array([f[0], f[1], f[-2], f[-1]])
 
 
@@ -76,7 +78,7 @@ def end_stiffness(spec: PanelSpec, x=None, y=None, settings: SolverSettings | No
         qp, qm = q.copy(), q.copy()
         qp[j] += h
         qm[j] -= h
-        k[:, j] = -(_nodal_forces(prm, qp[0::2], qp[1::2]) - _nodal_forces(prm, qm[0::2], qm[1::2])) / (2 * h)
+        k[:, j] = -(nodal_forces(prm, qp[0::2], qp[1::2]) - nodal_forces(prm, qm[0::2], qm[1::2])) / (2 * h)
     e = np.array([0, 1, m - 2, m - 1])
     i = np.arange(2, m - 2)
     kii = k[np.ix_(i, i)]

@@ -27,7 +27,8 @@ import pandas as pd
 
 from flipflow_opt._validation import ParameterError
 from flipflow_opt.body.modes import frames_with_chord_modes_hz
-from flipflow_opt.panel.chord import chord_stiffness, end_forces
+from flipflow_opt.panel.chord import chord_stiffness, nodal_forces
+from flipflow_opt.panel.solver import kernel_parameters
 from flipflow_opt.pipeline.deck import Deck
 from flipflow_opt.pipeline.design import Design
 
@@ -71,7 +72,8 @@ class CoupledModes:
 def _taut_state(result, spec):
     """The recorded state of the steady cycle with the largest horizontal end force."""
     xs, ys = result.history["x_m"], result.history["y_m"]
-    pull = [abs(end_forces(spec, x, y)[2]) for x, y in zip(xs, ys)]
+    prm = kernel_parameters(spec)  # once: the recorded samples are thousands
+    pull = [abs(nodal_forces(prm, x, y)[-2]) for x, y in zip(xs, ys)]
     i = int(np.argmax(pull))
     return xs[i], ys[i]
 
