@@ -68,7 +68,8 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
         lines += [
             "## Calibration", "",
             f"Least squares on relative residuals from the best of {len(cal.starts)} starting points "
-            f"({cal.n_evaluations} evaluations; {cal.message}; success: {cal.success}). " + _reading(cfg), "",
+            f"({cal.n_evaluations} evaluations; {cal.message}; success: {cal.success}); the reading of each figure is "
+            "stated above.", "",
             markdown_table(rows), "",
             "Frozen before the fit (the full list is in `calibration.json`): "
             + ", ".join(f"`{k}` = {cal.frozen[k]}" for k in frozen_keys if k in cal.frozen) + ".", "",
@@ -82,7 +83,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
                       "response is rugged: snapping panels change their period multiple with their parameters).", ""]
     else:
         lines += _paper_figures_without_fit(cfg, point_rec)
-    if m0e is not None:
+    if m0e is not None and cfg.calibration.eccentric_moment != "table3":
         lines += [f"Eccentric moment of this steady condition {m0e:.4g} kg·m against {m0e_body:.4g} kg·m from the body "
                   f"study's Table 3 calibration: ratio {m0e / m0e_body:.2f}. Both cannot hold for one machine: either "
                   "the start-up test ran at a lower exciter setting than the steady condition, or this strip model "
