@@ -65,3 +65,15 @@ def test_a_two_way_panel_study_states_its_inputs_and_takes_the_body_studys_eccen
     rec = pd.read_csv(out / "calibrated_metrics.csv").iloc[0]
     assert rec["coupling"] == "two-way"
     assert rec["panel_floating_to_fixed_max_acceleration_g"] > 0
+
+
+def test_a_fitted_unknown_on_its_bound_is_reported():
+    from flipflow_opt.study.panel_report import bound_notes
+
+    notes = bound_notes({"panel.thickness_m": (0.01, (0.004, 0.01)), "panel.slack_m": (0.006422, (0.0, 0.009)),
+                         "exciter.m0e": (0.02, (0.02, 0.16))})
+    text = "\n".join(notes)
+    assert "`panel.thickness_m` ended on its upper bound" in text
+    assert "`exciter.m0e` ended on its lower bound" in text
+    assert "panel.slack_m" not in text
+    assert bound_notes({"panel.slack_m": (0.005, (0.0, 0.009))}) == []

@@ -81,6 +81,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
                       + ". These residuals are the honest distance between this strip model and the paper's FE model "
                       "with the stated frozen assumptions; `calibration_starts.csv` shows the cost at every start (the "
                       "response is rugged: snapping panels change their period multiple with their parameters).", ""]
+        lines += bound_notes(cal.fitted)
     else:
         lines += _paper_figures_without_fit(cfg, point_rec)
     if m0e is not None and cfg.calibration.eccentric_moment != "table3":
@@ -146,6 +147,20 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
 def _at(df, col, value, metric):
     sel = df[np.isclose(df[col].astype(float), value) & (df["status"] == "ok")]
     return float(sel[metric].iloc[0]) if len(sel) else None
+
+
+def bound_notes(fitted: dict, rel_tol: float = 1e-6) -> list[str]:
+    """A warning for each fitted unknown that ended on a bound (``fitted``: name → (value, (low, high))): the fit
+    would have gone further, and the bound — a physical limit of the calibration — is not widened to follow it."""
+    out = []
+    for name, (value, (lo, hi)) in fitted.items():
+        tol = rel_tol * max(abs(hi - lo), 1e-300)
+        side = "upper" if abs(value - hi) <= tol else ("lower" if abs(value - lo) <= tol else None)
+        if side:
+            out.append(f"**`{name}` ended on its {side} bound ({value:.6g})**: the fit would go further. The bounds "
+                       "are the calibration's physical limits; they are not widened to follow it — the residuals "
+                       "above are what this machine reaches within them.")
+    return out + [""] if out else []
 
 
 def _reading(cfg) -> str:
