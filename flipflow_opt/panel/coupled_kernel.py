@@ -254,13 +254,10 @@ def run_coupled(fs, q, fprm, k_i, tau_i, w0, w1, ramp, x, y, vx, vy, prm, emap, 
                 dtc = d
         if dtc < state[3]:
             state[3] = dtc
-        while dt > safety * dtc:
-            dt *= 0.5
-            remaining *= 2
-            state[2] += 1
-            if dt < dt_base / 1024.0:
-                state[0] = t
-                return kernel.TOO_MANY_STEPS, steps, nrec
+        dt, remaining = kernel.halve_to_limit(dt, remaining, safety * dtc, state)
+        if dt < dt_base / 1024.0:
+            state[0] = t
+            return kernel.TOO_MANY_STEPS, steps, nrec
         dth = 0.5 * (dt_prev + dt)
         # the strips: factor, z0 (ends held), the affine impulse of the beams S·Δv_e + b
         for s in range(ns):

@@ -416,6 +416,18 @@ def end_positions(t, mode, omega, fcoef, pc_t, pc_c, ramp_T, span, out):
 
 
 @njit
+def halve_to_limit(dt, remaining, limit, state):
+    """Halve the step ``dt`` (doubling the ``remaining`` steps, so the segment's end is still hit exactly) until it
+    is within ``limit``; ``state[2]`` counts the halvings. Returns ``(dt, remaining)``; the caller refuses a step
+    below its floor."""
+    while dt > limit:
+        dt *= 0.5
+        remaining *= 2
+        state[2] += 1
+    return dt, remaining
+
+
+@njit
 def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc_t, pc_c, ramp_T, span,
                 safety, forced, allow_unstable, xs, ys, div_limit, record, rec_dt, rec_t, rec_x, rec_y, rec_vx,
                 rec_vy, rec_ax, rec_ay, peak_a, peak_v):
@@ -476,13 +488,10 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
                 state[1] = dt_prev
                 return UNSTABLE_FORCED, steps, nrec
         else:
-            while dt > safety * dtc:
-                dt *= 0.5
-                remaining *= 2
-                state[2] += 1
-                if dt < dt_base / 1024.0:
-                    state[0] = t
-                    return TOO_MANY_STEPS, steps, nrec
+            dt, remaining = halve_to_limit(dt, remaining, safety * dtc, state)
+            if dt < dt_base / 1024.0:
+                state[0] = t
+                return TOO_MANY_STEPS, steps, nrec
         # synchronised velocity and acceleration at t for the record
         dth = 0.5 * (dt_prev + dt)
         t_new = t + dt
