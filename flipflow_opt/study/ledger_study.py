@@ -32,6 +32,7 @@ from pydantic import Field
 from flipflow_opt import reference
 from flipflow_opt.body.params import Exciter
 from flipflow_opt.body.profiles import LinearRamp
+from flipflow_opt.body.steady import steady_response
 from flipflow_opt.body.sweep import simulate_sweep
 from flipflow_opt.body.sweep_analysis import analyse_sweep
 from flipflow_opt.pipeline.batch import evaluate_many
@@ -123,10 +124,15 @@ def _table3_rows(design, couplings, m0e):
 
 
 def _phase(design, coupling):
-    from flipflow_opt.pipeline.evaluation import evaluate
+    """The frames' phase difference x [deg] at the operating frequency, as ``evaluate`` reports it: one-way the
+    body's harmonic response alone (no panel run needed), two-way the coupled run's fundamental."""
+    f = np.array([design.operating_hz])
+    if coupling == "one-way":
+        return float(steady_response(design.effective_body(), f, design.exciter).phase_difference_x_deg[0])
+    from flipflow_opt.pipeline.coupled import simulate_coupled
 
-    rec = evaluate(dataclasses.replace(design, coupling=coupling))
-    return rec["phase_difference_x_deg"] if rec["status"] == "ok" else None
+    res = simulate_coupled(design)
+    return float(res.harmonics.phase_difference_x_deg[0]) if res.ok else None
 
 
 def implied_frequency(design, coupling: str, phase_deg: float, bracket=(12.0, 13.6), tol_hz: float = 0.005,
