@@ -3,6 +3,7 @@
 import json
 from pathlib import Path
 
+from flipflow_opt.pipeline import calibrated
 from flipflow_opt.pipeline.design import Design
 from flipflow_opt.pipeline.inputs import input_provenance, model_confidence
 
@@ -16,8 +17,13 @@ def test_sources_of_the_paper_design_variables_ties_and_config_changes():
     assert prov["body.k2x"]["source"] == "design variable `k2x`"
     assert prov["body.k2y"]["source"] == "tied: 2 × `body.k2x` (design variable `k2x`)"
     assert prov["panel.span_m"] == {"value": 0.35, "source": "set in the study's config"}
-    for calibrated in ("panel.slack_m", "panel.thickness_m", "exciter.m0e"):
-        assert prov[calibrated]["source"].startswith("calibrated on the paper's steady-condition panel figures")
+    for fitted in ("panel.slack_m", "panel.thickness_m"):  # the panel fit names what it was fitted to
+        src = prov[fitted]["source"]
+        assert src.startswith("fitted on the two-way coupled deck")
+        fit, held = src.split("held out:")
+        assert all(m in fit for m in calibrated.FITTED) and all(m in held for m in calibrated.HELD_OUT)
+        assert "panel_max_acceleration_g" not in fit  # held out, not a fitted figure
+    assert "Table 3" in prov["exciter.m0e"]["source"] and "not refitted" in prov["exciter.m0e"]["source"]
     assert prov["operating_hz"]["source"].startswith("assumed")
     assert "body.shear_x" not in prov  # an unset optional input is not listed
     assert all(v["source"] for v in prov.values())

@@ -10,10 +10,16 @@ from __future__ import annotations
 import dataclasses
 
 from flipflow_opt.panel.spec import PanelSpec
+from flipflow_opt.pipeline import calibrated
 from flipflow_opt.pipeline.design import Design, get_path
 
-CALIBRATED = ("calibrated on the paper's steady-condition panel figures (26.32 mm, 48.4 g, 102.5 kPa at ξ = 0.1, "
-              "z = 10; flipflow_opt/pipeline/calibrated.py)")
+#: the panel's fitted inputs: fitted on the coupled deck to the figures of ``calibrated.FITTED``
+PANEL_FIT = (f"fitted on the {calibrated.COUPLING} coupled deck to the paper's steady-condition "
+             f"{', '.join(calibrated.FITTED)} (ξ = 0.1, z = 10, {calibrated.OPERATING_HZ:g} Hz); held out: "
+             f"{', '.join(calibrated.HELD_OUT)} (flipflow_opt/pipeline/calibrated.py, docs/ledger.md)")
+#: the eccentric moment: the body study's, not refitted for the panel
+EXCITER_FIT = ("the body study's calibration on the paper's Table 3 (studies/tang2020_body.toml), "
+               "not refitted for the panel (flipflow_opt/pipeline/calibrated.py)")
 
 #: the source of each input of Design.from_paper() (a dotted path, or a prefix ending in ".")
 SOURCES = {
@@ -22,8 +28,8 @@ SOURCES = {
     "body.k2x": "paper, Table 2", "body.k2y": "paper, Table 2 (k2y = 2·k2x)",
     "body.xi_x": "paper, steady working condition (sect. IV.B)", "body.z_x": "paper, steady working condition",
     "body.xi_y": "paper, steady working condition (ξy = ξx)", "body.z_y": "paper, steady working condition (zy = zx)",
-    "exciter.m0e": CALIBRATED,
-    "panel.slack_m": CALIBRATED, "panel.thickness_m": CALIBRATED,
+    "exciter.m0e": EXCITER_FIT,
+    "panel.slack_m": PANEL_FIT, "panel.thickness_m": PANEL_FIT,
     "panel.pressure_pa": "paper, eq (27) at 18 t/h",
     "panel.material.state": "model choice: plane strain (a wide panel's mid-section)",
     "panel.material.": "paper, Table 1 (Mooney–Rivlin polyurethane)",
