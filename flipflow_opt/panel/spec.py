@@ -107,7 +107,8 @@ class PanelSpec:
         Installed length change [m]: > 0 slack (reference longer than the span), < 0 pre-stretch (0.005).
     n_elements : int
         Number of elements of the strip (320: mesh-converged, every reported peak within 1.3 % of a run with
-        640 elements at every periodic design point of the studies; ``docs/panel.md``, "Mesh study").
+        640 elements at every periodic design point of the studies on the first round's machine, within
+        0.06 % at model version 4's over every study's box; ``docs/panel.md``, "Mesh study").
     material : MooneyRivlin
         Table 1 polyurethane.
     pressure_pa : float
