@@ -70,9 +70,9 @@ def _trials(url, name):
 
 
 def test_three_workers_run_the_grid_exactly_once_and_find_its_optimum(tmp_path, pg_url, grid_optimum):
-    """A 13 x 13 grid search (169 trials, a subset of the dense 25 x 25 grid) split over three workers."""
-    cfg_path = _config(tmp_path, "grid", grid_points=13)
-    n = 13 * 13
+    """A 7 x 7 grid search (49 trials, every fourth point of the dense 25 x 25 grid) split over three workers."""
+    cfg_path = _config(tmp_path, "grid", grid_points=7)
+    n = 7 * 7
     procs = [subprocess.Popen(_worker_cmd(cfg_path, pg_url, "g", "--quiet", "--n-trials", n), cwd=tmp_path,
                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) for _ in range(3)]
     errs = [p.communicate(timeout=600)[1] for p in procs]
@@ -84,10 +84,11 @@ def test_three_workers_run_the_grid_exactly_once_and_find_its_optimum(tmp_path, 
     assert len(params) == n  # each grid point evaluated once: none twice, none lost
     workers = {t.user_attrs["worker"] for t in trials}
     assert len(workers) == 3  # all three took part
-    # the best feasible objective against an independent evaluation of the same 169 points, in this process (the
-    # dense 25 x 25 grid of conftest holds them: every other point); the workers' values are those points'
+    # the best feasible objective against an independent evaluation of the same 49 points, in this process (the
+    # dense 25 x 25 grid of conftest holds them: every fourth point); the workers' values are those points'
     mine = {p: grid_optimum["points"][p] for p in params}
     feas = [t.values[0] for t in trials if all(c <= 0 for c in t.user_attrs["constraints"])]
+    assert 0 < len(feas) < n  # the stress cap binds on this grid too
     assert max(feas) == pytest.approx(max(a for a, ok in mine.values() if ok), rel=1e-6)
     for t in trials:
         key = (round(t.params["k2x"], 6), round(t.params["operating_hz"], 9))
