@@ -9,8 +9,8 @@ several studies are evaluated once). Each point is evaluated three ways:
 - ``settle``: a stricter settling rule, the cycle cap ``1.5 × max_cycles + 1`` and ``steady_tol / 10``.
 
 Printed per point: the orbit and the figures the studies rank or cap (the filtered panel acceleration, the
-stress range, the peak stress, the frames' phase) at each setting, and the largest relative change of the
-panel figures from ``base``. The verdict is the largest change over the points that settle at every
+stress range, the peak stress) with the panel's displacement and velocity at each setting, and the largest
+relative change of those figures from ``base``. The verdict is the largest change over the points that settle at every
 setting; a point that does not is listed with its figures and left out (studies treat it as infeasible).
 Not a timing benchmark; wall time per setting is printed.
 
@@ -90,11 +90,11 @@ def main():
         for k, r in zip(pts, evaluate_many(designs, processes=args.processes, cache=None, quiet=True)):
             recs[(k, kind)] = r
         print(f"{kind}: {len(designs)} evaluations in {time.perf_counter() - t0:.0f} s", flush=True)
-    d0 = seen[pts[0]][1]
-    s0 = d0.solver
-    print(f"\nbase: {d0.panel.n_elements} elements, cap {s0.max_cycles}, tol {s0.steady_tol:g}; "
-          f"mesh: {args.mesh_factor * d0.panel.n_elements} elements; settle: cap {int(1.5 * s0.max_cycles) + 1}, "
-          f"tol {s0.steady_tol / 10:g}; coupling {d0.coupling}\n")
+    v0 = variants(seen[pts[0]][1], args.mesh_factor)
+    base, settle = v0["base"], v0["settle"].solver
+    print(f"\nbase: {base.panel.n_elements} elements, cap {base.solver.max_cycles}, tol {base.solver.steady_tol:g}; "
+          f"mesh: {v0['mesh'].panel.n_elements} elements; settle: cap {settle.max_cycles}, "
+          f"tol {settle.steady_tol:g}; coupling {base.coupling}\n")
     print("| point | orbit (base / mesh / settle) | " + " | ".join(f"{h} base / mesh / settle" for h in FIGURES)
           + " | largest change: mesh | settle |")
     print("|---|---|" + "---:|" * (len(FIGURES) + 2))
@@ -109,14 +109,15 @@ def main():
             left_out.append(name)
             continue
         cells = [" / ".join(f"{r[m] * s:.4g}" for r in rows) for m, s in FIGURES.values()]
+        settled = all(x["panel_converged"] for x in rows)
+        if not settled:
+            left_out.append(name)
         changes = []
         for kind, r in zip(kinds[1:], rows[1:]):
             ch = max(abs(r[m] / rows[0][m] - 1) for m, _ in FIGURES.values() if rows[0][m])
             changes.append(f"{100 * ch:.2f} %")
-            if all(x["panel_converged"] for x in rows) and ch > worst[kind][0]:
+            if settled and ch > worst[kind][0]:
                 worst[kind] = (ch, name)
-        if not all(x["panel_converged"] for x in rows):
-            left_out.append(name)
         print(f"| {name} | " + " / ".join(r["panel_orbit"] for r in rows) + " | " + " | ".join(cells)
               + " | " + " | ".join(changes) + " |")
     print()
