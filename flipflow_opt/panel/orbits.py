@@ -18,8 +18,9 @@ import functools
 import math
 
 import numpy as np
-from scipy.signal import butter, sosfiltfilt
+from scipy.signal import butter
 
+from flipflow_opt.panel.lowpass import filtered_magnitude_peaks
 from flipflow_opt.panel.result import end_kinematics
 from flipflow_opt.panel.spec import G0
 from flipflow_opt.panel.stress_peaks import kinematic_peaks, stress_peaks
@@ -40,13 +41,15 @@ def twin_perturbation(n_nodes: int, amplitude_m: float) -> np.ndarray:
 
 
 def period_peaks(spec, motion, settings, xs, ys, rec, nrec, ramp_t: float, t0: float, period: float,
-                 step_peaks=None):
+                 step_peaks=None, axial: bool = True):
     """Peaks of one recorded period (every summary quantity but the filtered acceleration; under
     :data:`NODE_PEAKS` each node's largest sampled acceleration magnitude [m/s²], under :data:`AXIAL` the signed
     axial surface stresses of the fatigue count) and its accelerations resampled
     uniformly at ``record_hz``, ``(peaks, ax, ay)``. ``step_peaks``: the squared raw peaks ``(|a|², |v|²)`` per
-    node over every step of the period, or None (the samples' only)."""
-    rt, rx, ry, rvx, rvy, rax, ray = (r[:nrec].copy() for r in rec)
+    node over every step of the period, or None (the samples' only); ``axial``: whether to return the axial
+    history (an orbit's means do not count fatigue). The record's end columns of velocity and acceleration are
+    set to the prescribed motion's in place, as :func:`flipflow_opt.panel.result.build_result` sets them."""
+    rt, rx, ry, rvx, rvy, rax, ray = (r[:nrec] for r in rec)
     n = spec.n_elements
     ve, ae = end_kinematics(motion, rt, ramp_t)
     rvx[:, 0], rvy[:, 0], rvx[:, n], rvy[:, n] = ve[:, 0], ve[:, 1], ve[:, 2], ve[:, 3]
@@ -54,7 +57,7 @@ def period_peaks(spec, motion, settings, xs, ys, rec, nrec, ramp_t: float, t0: f
     a2_node = np.empty(n + 1)
     defl, disp, v_peak, a_peak = kinematic_peaks(rx, ry, rvx, rvy, rax, ray, np.asarray(xs, float),
                                                  np.asarray(ys, float), a2_node)
-    sp = stress_peaks(spec, rx, ry, axial=True)
+    sp = stress_peaks(spec, rx, ry, axial=axial)
     if step_peaks is not None:
         a_peak = max(a_peak, float(np.sqrt(step_peaks[0][1:-1].max())))
         v_peak = max(v_peak, float(np.sqrt(step_peaks[1][1:-1].max())))
@@ -66,7 +69,8 @@ def period_peaks(spec, motion, settings, xs, ys, rec, nrec, ramp_t: float, t0: f
     n_u = max(int(round(period * settings.record_hz)), 8)
     tu = t0 + np.arange(n_u) * (period / n_u)
     peaks[NODE_PEAKS] = np.sqrt(a2_node)
-    peaks[AXIAL] = sp["s1"]
+    if axial:
+        peaks[AXIAL] = sp["s1"]
     if nrec >= n_u and np.max(np.abs(rt[:n_u] - tu)) <= 1e-6 * period / n_u:  # recorded on the uniform grid
         return peaks, rax[:n_u], ray[:n_u]
     j = np.clip(np.searchsorted(rt, tu, side="right"), 1, nrec - 1)
@@ -86,12 +90,6 @@ def filtered_peak_g(prev, cur, nxt, settings, period: float) -> float:
     n_u = cur[0].shape[0]
     fs = n_u / period
     m = filter_margin(settings, fs, n_u)
-    mid = slice(m, m + n_u)
-
-    def joined(cols):
-        return (np.concatenate([prev[0][n_u - m:, cols], cur[0][:, cols], nxt[0][:m, cols]], axis=0),
-                np.concatenate([prev[1][n_u - m:, cols], cur[1][:, cols], nxt[1][:m, cols]], axis=0))
-
     if settings.filter_hz >= 0.5 * fs:
         return float(np.hypot(cur[0], cur[1]).max() / G0)
     sos = lowpass_sos(settings.filter_order, settings.filter_hz, fs)
@@ -99,15 +97,15 @@ def filtered_peak_g(prev, cur, nxt, settings, period: float) -> float:
     if len(prev) > 2 and len(cur) > 2 and len(nxt) > 2:  # linear resampling never exceeds the samples' magnitude
         raw = np.maximum(np.maximum(prev[2], cur[2]), nxt[2])
     else:
-        raw = np.hypot(*joined(slice(None))).max(axis=0)
+        raw = np.maximum(np.maximum(np.hypot(prev[0][n_u - m:], prev[1][n_u - m:]).max(axis=0),
+                                    np.hypot(cur[0], cur[1]).max(axis=0)),
+                         np.hypot(nxt[0][:m], nxt[1][:m]).max(axis=0))
     top = int(np.argmax(raw))
-    ax, ay = joined([top])
-    best = float(np.hypot(sosfiltfilt(sos, ax, axis=0)[mid], sosfiltfilt(sos, ay, axis=0)[mid]).max())
+    best = float(filtered_magnitude_peaks(sos, prev, cur, nxt, [top], m)[0])
     rest = np.flatnonzero(gain * raw >= best)
     rest = rest[rest != top]
     if rest.size:
-        ax, ay = joined(rest)
-        best = max(best, float(np.hypot(sosfiltfilt(sos, ax, axis=0)[mid], sosfiltfilt(sos, ay, axis=0)[mid]).max()))
+        best = max(best, float(filtered_magnitude_peaks(sos, prev, cur, nxt, rest, m).max()))
     return best / G0
 
 
