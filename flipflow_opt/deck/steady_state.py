@@ -34,7 +34,7 @@ from flipflow_opt.deck.forces import beam_forces, beam_metrics, integral, panel_
 from flipflow_opt.deck.model import FRAME_CHANNELS, CoupledDeck, DeckState, resolved_panel
 from flipflow_opt.deck.spec import Deck
 from flipflow_opt.panel import kernel, orbits
-from flipflow_opt.panel.driver import figure_statistics, run_to_steady_state
+from flipflow_opt.panel.driver import run_to_steady_state, strip_summary, window_info
 from flipflow_opt.panel.result import build_result
 from flipflow_opt.panel.solver import SolverSettings, period_slice
 from flipflow_opt.panel.spec import PanelSpec
@@ -154,9 +154,7 @@ def simulate_coupled(body: ScreenBody, exciter: Exciter, panel: PanelSpec, deck:
                            n_halvings=int(st.kstate[kernel.HALVINGS]),
                            min_stable_dt_s=float(st.kstate[kernel.MIN_STABLE_DT]), static_residual=0.0,
                            static_steps=0, stable_dt_static_s=m.dtc0)
-        summary = {**res.summary, **(window["summary"].get(o, {}) if window is not None else {})}
-        summary.update(figure_statistics(out, o, summary, settings.ci_figures))
-        panels[o] = dataclasses.replace(res, summary=summary)
+        panels[o] = dataclasses.replace(res, summary=strip_summary(out, o, res.summary, settings.ci_figures))
         reactions[o] = rec["r"][s, :nrec].copy()
         pw = panel_power(m.spec, prec[1], prec[2], prec[3], prec[4])
         panel_energy[o] = {k_: integral(t_rec, v, duration) for k_, v in pw.items()}
@@ -185,7 +183,7 @@ def simulate_coupled(body: ScreenBody, exciter: Exciter, panel: PanelSpec, deck:
             "static_end_forces_n_per_m": m.fe_static.tolist(),
             "static_preload": static_preload(m.body, deck, m.fe_static), "beam_metrics": beam_figs}
     if window is not None:
-        info["window"] = {k_: v for k_, v in window.items() if k_ not in ("summary", "code", "extras")}
+        info["window"] = window_info(window)
     return CoupledResult(status="ok", orbit=orbit, converged=converged, period_multiple=multiple, panels=panels,
                          harmonics=harmonics, frames=frames, reactions=reactions,
                          beams=beams, energy=en, info=info)

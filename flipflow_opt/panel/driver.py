@@ -217,8 +217,6 @@ def orbit_means(stepper: Stepper, record, k: int, settings) -> dict:
     out = {}
     for strip in parts[0]:
         peaks = [p[strip][0] for p in parts]
-        for p in peaks:
-            p.pop(orbits.AXIAL)
         acc = [(p[strip][1], p[strip][2], p[strip][0].pop(orbits.NODE_PEAKS)) for p in parts]
         filt = [orbits.filtered_peak_g(acc[j - 1], acc[j], acc[(j + 1) % k], settings, stepper.period)
                 for j in range(k)]
@@ -295,6 +293,23 @@ def figure_statistics(out: Outcome, strip: str, summary: dict, ci_figures) -> di
             out_[f"{key}_{f}"] = st[f] if st else None
     out_["ci_half_width"] = max(stats[k]["half_width"] for k in ci_figures) if stats else None
     return out_
+
+
+def strip_summary(out: Outcome, strip: str, summary: dict, ci_figures) -> dict:
+    """A strip's summary from its recorded periods' ``summary``: a window's figures replace those of the periods
+    recorded at the end (whose distributions the result keeps), and :func:`figure_statistics` is added."""
+    window = out.window
+    merged = {**summary, **(window["summary"].get(strip, {}) if window is not None else {})}
+    merged.update(figure_statistics(out, strip, merged, ci_figures))
+    return merged
+
+
+def window_info(window: dict, strip: str | None = None) -> dict:
+    """The ``info["window"]`` entry of a result: the window of :func:`window` without its summary, code and
+    extras; with ``strip``, its per-strip entries for that strip only."""
+    per_strip = ("per_period", "per_period_acceleration_g", "statistics")
+    return {k: (v.get(strip) if strip is not None and k in per_strip else v)
+            for k, v in window.items() if k not in ("summary", "code", "extras")}
 
 
 class WindowSeries:
@@ -385,4 +400,4 @@ class WindowSeries:
 
 
 __all__ = ["MIN_WINDOW", "STATIONARY", "Outcome", "Stepper", "WindowSeries", "figure_statistics", "orbit_means",
-           "run_to_steady_state", "search_cycles", "settled", "window"]
+           "run_to_steady_state", "search_cycles", "settled", "strip_summary", "window", "window_info"]

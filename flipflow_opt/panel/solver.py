@@ -24,7 +24,7 @@ import numpy as np
 
 from flipflow_opt._validation import ParameterError, check_int_range, check_positive, check_range
 from flipflow_opt.panel import kernel, mesh, orbits
-from flipflow_opt.panel.driver import figure_statistics, run_to_steady_state
+from flipflow_opt.panel.driver import run_to_steady_state, strip_summary, window_info
 from flipflow_opt.panel.motion import HarmonicEndMotion, SampledEndMotion
 from flipflow_opt.panel.parameters import L0, NODE_MASS, formulation_code, kernel_parameters
 from flipflow_opt.panel.result import PanelResult, build_result, failed_result
@@ -342,14 +342,10 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     twin_fac = window.get("twin_factorisations", 0) if window is not None else 0
     info = {**result.info, "imex_factorisations": stepper.factorisations + twin_fac,
             "cycles_to_settle": out.cycles_to_settle}
-    # a window's figures are its statistics (the distributions stay those of the last two periods)
-    summary = {**result.summary, **(window["summary"].get(STRIP, {}) if window is not None else {})}
-    summary.update(figure_statistics(out, STRIP, summary, settings.ci_figures))
-    if window is None:
-        return dataclasses.replace(result, summary=summary, info=info)
-    one = {k: (v.get(STRIP) if k in ("per_period", "per_period_acceleration_g", "statistics") else v)
-           for k, v in window.items() if k not in ("summary", "code", "extras")}
-    return dataclasses.replace(result, summary=summary, info={**info, "window": one})
+    summary = strip_summary(out, STRIP, result.summary, settings.ci_figures)
+    if window is not None:
+        info["window"] = window_info(window, STRIP)
+    return dataclasses.replace(result, summary=summary, info=info)
 
 
 def period_slice(t, t0: float, period: float, j: int) -> tuple[int, int]:
