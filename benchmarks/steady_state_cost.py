@@ -5,6 +5,8 @@ Designs: ``Design.from_paper()`` two-way (periodic), and one-way with the frames
 panels of the chaotic-panel table in ``docs/panel.md``: as calibrated (the eq 27 pressure), without the material
 pressure, and without it at 6 mm of slack. Printed per design and setting: the orbit, the filtered panel
 acceleration with its interval, the element count, the wall time and the ratio of the two settings' times.
+Last, the strongly chaotic panel's budget stepped with no statistics (``n_cycles = max_cycles``): the floor
+under its cost.
 
     python benchmarks/steady_state_cost.py [--repeats 1]
 """
@@ -50,6 +52,12 @@ def main():
             ratio = "" if label.startswith("320") else f"{times['320 elements (v4)'] / t:.1f}×"
             print(f"| {name} | {label} | {rec['panel_n_elements']} | {rec['panel_orbit']} | "
                   f"{rec['panel_max_acceleration_g']:.4g} {ci} | {t:.1f} | {ratio} |", flush=True)
+    # the floor under the budget: its periods stepped with nothing recorded but the last (no statistics)
+    d = designs()["one-way, no pressure, 6 mm slack"]
+    fixed = dataclasses.replace(d, solver=dataclasses.replace(d.solver, n_cycles=d.solver.max_cycles))
+    t, rec = best_of(lambda: evaluate(fixed), args.repeats)
+    print(f"\nstepping floor of that design's budget ({d.solver.max_cycles} periods, n_cycles, no statistics, "
+          f"{rec['panel_n_elements']} elements): {t:.1f} s")
 
 
 if __name__ == "__main__":
