@@ -509,10 +509,134 @@ def sample_strip(row, x, y, vx, vy, ax, ay, dt_prev, rec_x, rec_y, rec_vx, rec_v
     rec_y[row, n] = y[n]
 
 
+#: rows of a strip's bed state ``(BED_ROWS, n+1)`` (:func:`bed_impulses`): the bed's height along the deck's normal
+#: [m], its velocity along the deck and the normal [m/s] (half-step, as the nodes'), whether it is in contact, and
+#: the contact's force on the bed along the normal and the deck [N per m of width] of the last step
+BED_Y, BED_VX, BED_VY, BED_CONTACT, BED_FN, BED_FT = 0, 1, 2, 3, 4, 5
+BED_ROWS = 6
+#: entries of a bed's parameters: the bed mass per interior node [kg per m of width] and the restitution
+BED_MASS, BED_RESTITUTION = 0, 1
+#: entries of a bed's accumulators (summed or maximised over a segment's steps): the airborne mass-time [kg·s/m],
+#: the energy lost in landings [J/m], the largest flight height [m], take-off (normal) and landing (relative
+#: normal) speeds [m/s], the landings counted, the normal impulse given to the beds [N·s/m] and the time [s]
+BED_AIRBORNE, BED_LOSS, BED_THROW, BED_EJECT, BED_LAND, BED_LANDINGS, BED_IMPULSE, BED_TIME = range(8)
+BED_ACC_SIZE = 8
+
+
+def bed_state(y, bed_mass: float = 0.0, gx: float = 0.0, gy: float = 0.0) -> np.ndarray:
+    """A bed at rest on the nodes' heights ``y``: every node in contact, carrying the weight ``bed_mass·g`` of its
+    bed [N per m of width] (gravity ``gx, gy`` [m/s²])."""
+    bed = np.zeros((BED_ROWS, np.asarray(y).size))
+    bed[BED_Y] = y
+    bed[BED_CONTACT] = 1.0
+    bed[BED_FN, 1:-1] = -bed_mass * gy
+    bed[BED_FT, 1:-1] = -bed_mass * gx
+    return bed
+
+
+@njit
+def bed_preload(fx, fy, bed):
+    """The contact forces of the last step on the nodes in contact (``−`` the forces on their beds), added to the
+    nodes' forces before the step's velocity change: the warm start of :func:`bed_impulses`."""
+    n = fx.size - 1
+    for i in range(1, n):
+        if bed[BED_CONTACT, i] > 0.5:
+            fx[i] -= bed[BED_FT, i]
+            fy[i] -= bed[BED_FN, i]
+
+
+@njit
+def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy):
+    """The beds' step: Moreau's velocity-level contact (Moreau, 1988; Jean, *Comput. Methods Appl. Mech. Engrg.*
+    177 (1999) 235), first order in the step, warm-started with the last step's contact force
+    (:func:`bed_preload`).
+
+    The nodes' trial half-step velocities ``v + a·dth`` (their accelerations with the warm start's force) and the
+    beds' (gravity and the warm start's force) are found. In sustained contact the correction impulse that gives
+    node and bed one velocity is added to the warm start's; if the total normal impulse would pull, the bed takes
+    off: the warm start is taken back and the bed flies from its ballistic velocity. A bed in flight that the
+    node meets by the end of the step, approaching, lands: the normal impulse leaves them at ``−e`` times their
+    approach speed ``u`` (``e`` the restitution) and the tangential one gives them one velocity along the deck;
+    the energy ``½μ((1 − e²)u² + w²)`` (``μ`` the reduced mass, ``w`` the tangential slip speed) is counted as lost.
+    Every impulse acts on node and bed equal and opposite; ``acx, acy`` become the nodes' accelerations with them.
+    A bounce shorter than a step is absorbed at the step (its energy counted as lost)."""
+    n = y.size - 1
+    mb = bprm[BED_MASS]
+    e = bprm[BED_RESTITUTION]
+    mu = mass * mb / (mass + mb)
+    for i in range(1, n):
+        vpx = vx[i] + acx[i] * dth
+        vpy = vy[i] + acy[i] * dth
+        contact = bed[BED_CONTACT, i] > 0.5
+        fn = bed[BED_FN, i] if contact else 0.0
+        ft = bed[BED_FT, i] if contact else 0.0
+        vbx = bed[BED_VX, i] + (gx + ft / mb) * dth
+        vby = bed[BED_VY, i] + (gy + fn / mb) * dth
+        rel = vby - vpy
+        relx = vbx - vpx
+        if contact:
+            jn = fn * dth - mu * rel  # the step's whole normal impulse on the bed
+            if jn >= 0.0:
+                jt = ft * dth - mu * relx
+                vby -= mu * rel / mb
+                vpy += mu * rel / mass
+                vbx -= mu * relx / mb
+                vpx += mu * relx / mass
+                bed[BED_FN, i] = jn / dth
+                bed[BED_FT, i] = jt / dth
+                acc[BED_IMPULSE] += jn
+            else:  # the contact would pull: take-off, the warm start taken back
+                vby -= fn / mb * dth
+                vbx -= ft / mb * dth
+                vpy += fn / mass * dth
+                vpx += ft / mass * dth
+                bed[BED_CONTACT, i] = 0.0
+                bed[BED_FN, i] = 0.0
+                bed[BED_FT, i] = 0.0
+                if abs(vby) > acc[BED_EJECT]:
+                    acc[BED_EJECT] = abs(vby)
+        elif rel < 0.0 and (bed[BED_Y, i] + dt * vby) - (y[i] + dt * vpy) <= 0.0:  # a landing
+            jn = -mu * (1.0 + e) * rel
+            jt = -mu * relx
+            vby += jn / mb
+            vpy -= jn / mass
+            vbx += jt / mb
+            vpx -= jt / mass
+            acc[BED_LOSS] += 0.5 * mu * ((1.0 - e * e) * rel * rel + relx * relx)
+            acc[BED_IMPULSE] += jn
+            acc[BED_LANDINGS] += 1.0
+            if -rel > acc[BED_LAND]:
+                acc[BED_LAND] = -rel
+            if e == 0.0:
+                bed[BED_CONTACT, i] = 1.0
+        bed[BED_VX, i] = vbx
+        bed[BED_VY, i] = vby
+        acx[i] = (vpx - vx[i]) / dth
+        acy[i] = (vpy - vy[i]) / dth
+
+
+@njit
+def bed_positions(y, bed, bprm, acc, dt):
+    """The beds' heights after the nodes' position update: on the node in contact, ballistic in flight; the
+    airborne mass-time, the largest flight height and the time are accumulated."""
+    n = y.size - 1
+    mb = bprm[BED_MASS]
+    for i in range(1, n):
+        if bed[BED_CONTACT, i] > 0.5:
+            bed[BED_Y, i] = y[i]
+        else:
+            bed[BED_Y, i] += dt * bed[BED_VY, i]
+            acc[BED_AIRBORNE] += mb * dt
+            h = bed[BED_Y, i] - y[i]
+            if h > acc[BED_THROW]:
+                acc[BED_THROW] = h
+    acc[BED_TIME] += dt
+
+
 @njit
 def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc_t, pc_c, ramp_T, span,
                 safety, forced, allow_unstable, xs, ys, div_limit, record, rec_dt, rec_t, rec_x, rec_y, rec_vx,
-                rec_vy, rec_ax, rec_ay, peak_a, peak_v):
+                rec_vy, rec_ax, rec_ay, peak_a, peak_v, bed, bed_prm, bed_acc):
     """Advance from ``state[TIME]`` to ``t_end`` with step ``dt_base``, halved whenever it exceeds
     ``safety × stable limit`` (so that ``t_end`` is hit exactly). ``state``: :func:`run_state` (the IMEX
     factorisations of the segment are added to its count); velocities are the half-step ones.
@@ -520,6 +644,9 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     With ``record``, the state is sampled at the first step at or after every multiple of ``rec_dt``
     from the segment start, and the per-node peaks of the raw acceleration and velocity magnitudes
     over every step are accumulated into ``peak_a, peak_v``.
+
+    With a bed (``bed_prm[BED_MASS] > 0``): its state ``bed`` (:data:`BED_ROWS`) is advanced by
+    :func:`bed_impulses` and :func:`bed_positions`, and ``bed_acc`` (:data:`BED_ACC_SIZE`) accumulates.
 
     Returns ``(status, n_steps, n_recorded)``.
     """
@@ -548,11 +675,14 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     cap = rec_t.size
     t_next_rec = t
     dev_limit = div_limit if div_limit < 1e300 else 1e300
+    has_bed = bed_prm[BED_MASS] > 0.0
     while remaining > 0:
         if imex:
             dtc, lmin = imex_forces(x, y, vx, vy, fx, fy, prm, geo)
         else:
             dtc, lmin = forces(x, y, vx, vy, fx, fy, prm, True, work)
+        if has_bed:
+            bed_preload(fx, fy, bed)
         if lmin < lcollapse:
             state[TIME] = t
             return COLLAPSED, steps, nrec
@@ -591,6 +721,8 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
             for i in range(1, n):
                 acx[i] = fx[i] / mass
                 acy[i] = fy[i] / mass
+        if has_bed:
+            bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bed_prm, bed_acc, mass, prm[GX], prm[GY])
         if record:
             track_peaks(vx, vy, acx, acy, dt_prev, peak_a, peak_v)
             if sample_due(t, t_next_rec, rec_dt):
@@ -614,6 +746,8 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
                 d = abs(x[i] - xs[i]) + abs(y[i] - ys[i])
                 if d > dev or d != d:  # a NaN sticks
                     dev = d
+        if has_bed:
+            bed_positions(y, bed, bed_prm, bed_acc, dt)
         vx[0] = (endp[0] - x[0]) / dt
         vy[0] = (endp[1] - y[0]) / dt
         vx[n] = (endp[2] - x[n]) / dt

@@ -25,8 +25,9 @@ import numpy as np
 from flipflow_opt._validation import ParameterError, check_int_range, check_positive, check_range
 from flipflow_opt.panel import kernel, mesh, orbits
 from flipflow_opt.panel.driver import run_to_steady_state, strip_summary, window_info
+from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.motion import HarmonicEndMotion, SampledEndMotion
-from flipflow_opt.panel.parameters import L0, NODE_MASS, formulation_code, kernel_parameters
+from flipflow_opt.panel.parameters import GX, GY, L0, NODE_MASS, formulation_code, kernel_parameters
 from flipflow_opt.panel.result import PanelResult, build_result, failed_result
 from flipflow_opt.panel.spec import PanelSpec
 from flipflow_opt.panel.static import newton_static
@@ -293,7 +294,7 @@ def _motion_arrays(motion):
 
 
 def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = SolverSettings(), *,
-                   period_s: float | None = None) -> PanelResult:
+                   period_s: float | None = None, load: Load | None = None) -> PanelResult:
     """Simulate the panel strip driven by ``end_motion`` to its periodic steady state.
 
     Parameters
@@ -305,6 +306,9 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     period_s : float, optional
         Period of the steady-state checks for a non-periodic sampled motion (default: none, and the
         motion's duration is run once and recorded).
+    load : Load, optional
+        The material (:mod:`flipflow_opt.panel.load`); it replaces ``spec.pressure_pa``. None: the spec's
+        pressure as a follower load.
 
     Returns
     -------
@@ -316,8 +320,16 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
         raise ParameterError("spec", spec, "a PanelSpec")
     if not isinstance(settings, SolverSettings):
         raise ParameterError("settings", settings, "a SolverSettings")
+    if load is not None and not isinstance(load, Load):
+        raise ParameterError("load", load, "a Load or None")
     t_wall = time.perf_counter()
-    spec = mesh.resolve(spec, end_motion, settings)
+    bed_kg_m2 = 0.0
+    if load is not None:
+        spec = dataclasses.replace(spec, pressure_pa=load.follower_pressure_pa)
+        bed_kg_m2 = load.bed_mass_kg_m2
+    # a bed's mesh from the pilot of the panel carrying it as a dead weight
+    spec = dataclasses.replace(spec, n_elements=mesh.resolve(bed_static_spec(spec, bed_kg_m2), end_motion,
+                                                             settings).n_elements)
     _, _, _, pc_t, _, period, motion = _motion_arrays(end_motion)
     if period is None:
         if period_s is None:
@@ -325,7 +337,8 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
             settings = dataclasses.replace(settings, n_cycles=1, ramp_cycles=0.0)
         period = period_s if period_s is not None else float(pc_t[-1] - pc_t[0])
         check_positive("period_s", period)
-    stepper, (xs, ys, res, static_steps, dtc0) = _stepper(spec, end_motion, settings, period)
+    stepper, (xs, ys, res, static_steps, dtc0) = _stepper(spec, end_motion, settings, period, bed_kg_m2,
+                                                          load.restitution if load is not None else 0.0)
     out = run_to_steady_state(stepper, settings, first_check=first_check(period, settings.ramp_cycles * period,
                                                                           settings.min_cycles))
     if not out.ok:
@@ -355,13 +368,16 @@ def period_slice(t, t0: float, period: float, j: int) -> tuple[int, int]:
     return int(i0), int(i1)
 
 
-def _stepper(spec: PanelSpec, end_motion, settings: SolverSettings, period: float):
+def _stepper(spec: PanelSpec, end_motion, settings: SolverSettings, period: float, bed_kg_m2: float = 0.0,
+             restitution: float = 0.0):
     """The strip's stepper from its static state at the IMEX (or explicit) step of ``settings``, and
-    ``(xs, ys, static residual, static steps, stable step of the static state)``."""
+    ``(xs, ys, static residual, static steps, stable step of the static state)``; with a bed of ``bed_kg_m2``
+    [kg/m²] (restitution ``restitution``) on its interior nodes, at rest on the static shape of its dead
+    weight (:func:`bed_static_spec`)."""
     # the factor lags only for the solver's own steps within 0.9 of the stable limit (implicit.lag_tolerance)
     lag = settings.imex_lag_tol if settings.dt_s is None and settings.safety <= 0.9 else 0.0
     prm = kernel_parameters(spec, settings.formulation, lag)
-    xs, ys, res, static_steps = static_equilibrium(spec, settings)
+    xs, ys, res, static_steps = static_equilibrium(bed_static_spec(spec, bed_kg_m2), settings)
     dtc0 = stable_step(spec, xs, ys, formulation=settings.formulation)
     if settings.dt_s is not None:
         n_per = max(1, int(round(period / settings.dt_s)))
@@ -371,9 +387,24 @@ def _stepper(spec: PanelSpec, end_motion, settings: SolverSettings, period: floa
     else:
         n_per = int(math.ceil(period / (0.8 * settings.safety * dtc0)))
     z = np.zeros_like(xs)
-    stepper = strip_stepper(spec, end_motion, settings, prm, xs, ys, period, period / n_per, xs.copy(),
-                            start_shape(ys, settings), z, z.copy())
+    y0 = start_shape(ys, settings)
+    bed = None
+    if bed_kg_m2 > 0.0:
+        mb = bed_kg_m2 * prm[L0]
+        bed = (kernel.bed_state(y0, mb, prm[GX], prm[GY]), np.array([mb, restitution]),
+               np.zeros(kernel.BED_ACC_SIZE))
+    stepper = strip_stepper(spec, end_motion, settings, prm, xs, ys, period, period / n_per, xs.copy(), y0, z,
+                            z.copy(), bed)
     return stepper, (xs, ys, res, static_steps, dtc0)
+
+
+def bed_static_spec(spec: PanelSpec, bed_kg_m2: float) -> PanelSpec:
+    """The panel whose static state is that of ``spec`` carrying a bed of ``bed_kg_m2`` [kg/m²] at rest: its areal
+    mass raised by the bed's (a dead weight), ``spec`` itself without a bed."""
+    if bed_kg_m2 <= 0.0:
+        return spec
+    mat = spec.material
+    return dataclasses.replace(spec, material=dataclasses.replace(mat, rho=mat.rho + bed_kg_m2 / spec.thickness_m))
 
 
 def record_after_ramp(spec: PanelSpec, end_motion, settings: SolverSettings, n_periods: int):
@@ -401,6 +432,8 @@ def first_check(period: float, ramp_t: float, min_cycles: int) -> int:
 STRIP = "strip"
 _NO_RECORD = (False, 1.0, np.zeros(1), np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)), np.zeros((1, 1)),
               np.zeros((1, 1)), np.zeros((1, 1)), np.zeros(1), np.zeros(1))
+#: the bed arguments of :func:`kernel.run_segment` of a strip without a bed (nothing is written to them)
+_NO_BED = (np.zeros((kernel.BED_ROWS, 1)), np.zeros(2), np.zeros(kernel.BED_ACC_SIZE))
 
 
 @dataclass(frozen=True)
@@ -425,15 +458,16 @@ def start_shape(ys, settings: SolverSettings) -> np.ndarray:
 
 
 def strip_stepper(spec: PanelSpec, end_motion, settings: SolverSettings, prm, xs, ys, period: float, dt: float, x, y,
-                  vx, vy) -> StripStepper:
+                  vx, vy, bed=None) -> StripStepper:
     """A :class:`StripStepper` of the strip ``spec`` (kernel parameters ``prm``, static shape ``xs, ys``) driven by
     ``end_motion`` with the run-in ramp of ``settings``, at the base step ``dt`` [s], from the positions ``x, y``
-    and half-step velocities ``vx, vy`` (advanced in place) at t = 0."""
+    and half-step velocities ``vx, vy`` (advanced in place) at t = 0; ``bed``: ``(state, parameters,
+    accumulators)`` of :func:`kernel.run_segment`'s bed, or None."""
     mode, omega, fcoef, pc_t, pc_c, _, motion = _motion_arrays(end_motion)
     common = (prm, mode, omega, fcoef, pc_t, pc_c, settings.ramp_cycles * period, spec.span_m, settings.safety,
               settings.dt_s is not None, settings.allow_unstable, xs, ys,
               settings.divergence_span_factor * spec.span_m)
-    return StripStepper(spec, motion, settings, common, period, dt, x, y, vx, vy, kernel.run_state())
+    return StripStepper(spec, motion, settings, common, period, dt, x, y, vx, vy, kernel.run_state(), bed)
 
 
 class StripStepper:
@@ -441,9 +475,10 @@ class StripStepper:
     node positions ``x, y``, half-step velocities ``vx, vy``, the run's state vector (:func:`kernel.run_state`)
     and the base step ``dt``, advanced by :func:`kernel.run_segment` with the arguments ``common``."""
 
-    def __init__(self, spec, motion, settings, common, period, dt, x, y, vx, vy, state):
+    def __init__(self, spec, motion, settings, common, period, dt, x, y, vx, vy, state, bed=None):
         self.spec, self.motion, self.settings, self.common, self.period = spec, motion, settings, common, period
         self.dt, self.x, self.y, self.vx, self.vy, self.state = dt, x, y, vx, vy, state
+        self.bed = bed  # (state, parameters, accumulators) or None
         self.xs, self.ys = common[11], common[12]
         self.reference = np.concatenate([self.xs, self.ys])
         self.panel = spec
@@ -457,7 +492,8 @@ class StripStepper:
         return int(self.state[kernel.FACTORISED])
 
     def _run(self, t_end, record=_NO_RECORD):
-        return kernel.run_segment(self.x, self.y, self.vx, self.vy, self.state, t_end, self.dt, *self.common, *record)
+        return kernel.run_segment(self.x, self.y, self.vx, self.vy, self.state, t_end, self.dt, *self.common, *record,
+                                  *(self.bed if self.bed is not None else _NO_BED))
 
     def settle_to(self, k: int):
         code, n, _ = self._run(k * self.period)
@@ -486,20 +522,33 @@ class StripStepper:
         return code, steps, StripRecord(arrays, nrec, peaks, t0, n * period)
 
     def snapshot(self):
-        return np.concatenate([self.x, self.y, self.vx * self.period, self.vy * self.period])
+        snap = [self.x, self.y, self.vx * self.period, self.vy * self.period]
+        if self.bed is not None:  # the beds' heights above their nodes and their velocities
+            b = self.bed[0]
+            snap += [b[kernel.BED_Y] - self.y, b[kernel.BED_VX] * self.period, b[kernel.BED_VY] * self.period]
+        return np.concatenate(snap)
+
+    def _arrays(self):
+        extra = (self.bed[0], self.bed[2]) if self.bed is not None else ()
+        return (self.x, self.y, self.vx, self.vy, self.state) + extra
 
     def save(self):
-        return tuple(a.copy() for a in (self.x, self.y, self.vx, self.vy, self.state)) + (self.dt,)
+        return tuple(a.copy() for a in self._arrays()) + (self.dt,)
 
     def restore(self, saved) -> None:
         *arrays, self.dt = saved
-        for a, b in zip((self.x, self.y, self.vx, self.vy, self.state), arrays):
+        for a, b in zip(self._arrays(), arrays):
             a[:] = b
 
     def perturbed(self, amplitude_m: float) -> StripStepper:
+        lift = orbits.twin_perturbation(self.x.size, amplitude_m)
+        bed = None
+        if self.bed is not None:  # the beds ride on their lifted nodes
+            state, prm, acc = self.bed
+            bed = (state.copy(), prm, acc.copy())
+            bed[0][kernel.BED_Y] += lift
         return StripStepper(self.spec, self.motion, self.settings, self.common, self.period, self.dt, self.x.copy(),
-                            self.y + orbits.twin_perturbation(self.x.size, amplitude_m), self.vx.copy(),
-                            self.vy.copy(), self.state.copy())
+                            self.y + lift, self.vx.copy(), self.vy.copy(), self.state.copy(), bed)
 
     def separation(self, other: StripStepper) -> float:
         return float(max(np.max(np.abs(self.x - other.x)), np.max(np.abs(self.y - other.y))))
@@ -562,7 +611,7 @@ def integrate_from_state(spec: PanelSpec, x0, y0, vx0, vy0, duration_s: float, *
     peaks = [np.zeros(n + 1), np.zeros(n + 1)]
     code, steps, nrec = kernel.run_segment(
         x, y, vx, vy, state, duration_s, dt, prm, mode, omega, fcoef, pc_t, pc_c, 0.0, spec.span_m, safety,
-        dt_s is not None, allow_unstable, x.copy(), y.copy(), 1e300, True, rec_dt, *rec, *peaks)
+        dt_s is not None, allow_unstable, x.copy(), y.copy(), 1e300, True, rec_dt, *rec, *peaks, *_NO_BED)
     hist = {"t_s": rec[0][:nrec], "x_m": rec[1][:nrec], "y_m": rec[2][:nrec], "vx_m_s": rec[3][:nrec],
             "vy_m_s": rec[4][:nrec], "steps": steps, "dt_s": dt}
     return kernel.STATUS_TEXT[code], hist

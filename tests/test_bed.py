@@ -1,0 +1,122 @@
+"""The material as a bed (flipflow_opt/panel/load.py, the bed's step in flipflow_opt/panel/kernel.py): the spec, the
+Mehta–Luck reference of a plastic bed on a rigid plate, and the strip with a bed against it."""
+
+import math
+
+import numpy as np
+import pytest
+
+from flipflow_opt._validation import ParameterError
+from flipflow_opt.panel import kernel
+from flipflow_opt.panel.load import Load, flight_gap, landing_phase, takeoff_phase
+from flipflow_opt.panel.material import MooneyRivlin
+from flipflow_opt.panel.motion import HarmonicEndMotion
+from flipflow_opt.panel.solver import SolverSettings, _stepper, bed_static_spec, simulate_panel, static_equilibrium
+from flipflow_opt.panel.spec import G0, PanelSpec
+
+FREQ = 13.0
+OMEGA = 2 * math.pi * FREQ
+
+
+@pytest.mark.parametrize("field, value", [("model", "sand"), ("mass_kg_m2", -1.0), ("restitution", 1.5),
+                                          ("restitution", -0.1), ("pressure_pa", -1.0),
+                                          ("bulk_density_kg_m3", 0.0)])
+def test_a_bad_load_is_refused_naming_the_field(field, value):
+    with pytest.raises(ParameterError, match=field):
+        Load(**{field: value})
+
+
+def test_the_default_bed_is_the_eq_27_pressures_weight():
+    load = Load(model="bed")
+    assert load.areal_mass_kg_m2 == pytest.approx(425.78 / G0)
+    assert load.depth_m == pytest.approx(425.78 / G0 / 850.0)
+    assert 0.04 < load.depth_m < 0.06  # "about 5 cm of fine coal"
+    assert load.follower_pressure_pa == 0.0 and load.bed_mass_kg_m2 == load.areal_mass_kg_m2
+    assert Load().follower_pressure_pa == 425.78 and Load().bed_mass_kg_m2 == 0.0
+    assert Load(model="none").follower_pressure_pa == 0.0 and Load(model="none").bed_mass_kg_m2 == 0.0
+    assert Load(model="bed", mass_kg_m2=10.0).areal_mass_kg_m2 == 10.0
+
+
+def test_the_flight_reference_leaves_at_one_g_and_flies_above_the_plate():
+    assert takeoff_phase(1.0) == pytest.approx(math.pi / 2)
+    with pytest.raises(ParameterError, match="gamma"):
+        takeoff_phase(0.99)
+    for gamma in (1.2, 2.0, 3.0):
+        p0, p1 = takeoff_phase(gamma), landing_phase(gamma)
+        assert abs(flight_gap(p1, gamma)) < 1e-10
+        inside = np.linspace(p0, p1, 50)[1:-1]
+        assert all(flight_gap(p, gamma) < 0.0 for p in inside)  # the bed is above the plate in flight
+
+
+def _plate_events(gamma, periods=2, bed_kg_m2=1e-6):
+    """The phases ``ωt`` [rad] at which the middle node's bed of a very stiff, taut strip driven at A sin ωt
+    (both ends, A ω² = Γ g) leaves and lands, stepped one base step at a time after 6 periods."""
+    amp = gamma * G0 / OMEGA**2
+    spec = PanelSpec(thickness_m=0.006, slack_m=-0.003, n_elements=8, material=MooneyRivlin(C10=4.6e9, C01=1.2e9),
+                     carrier_damping_ratio=0.0)
+    motion = HarmonicEndMotion(FREQ, 0j, -1j * amp, 0j, -1j * amp)
+    stepper, _ = _stepper(spec, motion, SolverSettings(ramp_cycles=2.0), 1 / FREQ, bed_kg_m2, 0.0)
+    stepper.advance(6)
+    bed = stepper.bed[0]
+    mid = 4
+    prev, events = bed[kernel.BED_CONTACT, mid], []
+    for _ in range(int(round(periods / FREQ / stepper.dt))):
+        stepper._run(stepper.t + stepper.dt)
+        c = bed[kernel.BED_CONTACT, mid]
+        if c != prev:
+            events.append(("land" if c > 0.5 else "off", stepper.t * OMEGA))
+        prev = c
+    return events, stepper
+
+
+@pytest.mark.parametrize("gamma", [1.5, 2.0, 3.0])
+def test_a_plastic_bed_on_a_rigid_plate_leaves_and_lands_at_the_mehta_luck_phases(gamma):
+    events, _ = _plate_events(gamma)
+    kinds = [kind for kind, _ in events]
+    assert kinds.count("off") == 2 and kinds.count("land") == 2  # one flight per period: periodic
+    k = kinds.index("off")
+    off, land = events[k][1], next(p for kind, p in events[k:] if kind == "land")
+    cycle = 2 * math.pi * math.floor(off / (2 * math.pi))
+    assert off - cycle == pytest.approx(takeoff_phase(gamma), rel=0.01)
+    assert land - cycle == pytest.approx(landing_phase(gamma), rel=0.01)
+
+
+def test_below_one_g_the_bed_never_leaves():
+    events, stepper = _plate_events(0.9)
+    assert events == []
+    assert np.all(stepper.bed[0][kernel.BED_CONTACT, 1:-1] == 1.0)
+    assert stepper.bed[2][kernel.BED_AIRBORNE] == 0.0
+
+
+def test_a_bed_at_rest_stays_on_the_dead_weight_static_shape():
+    spec = PanelSpec(n_elements=40, pressure_pa=0.0)
+    load = Load(model="bed")
+    xs, ys, _, _ = static_equilibrium(bed_static_spec(spec, load.bed_mass_kg_m2))
+    stepper, (x0, y0, *_) = _stepper(spec, HarmonicEndMotion(FREQ), SolverSettings(), 1 / FREQ,
+                                     load.bed_mass_kg_m2, 0.0)
+    assert np.array_equal(x0, xs) and np.array_equal(y0, ys)
+    stepper.advance(3)
+    sag = ys.min()
+    assert np.max(np.abs(stepper.y - ys)) < 1e-6 * abs(sag)
+    assert np.all(stepper.bed[0][kernel.BED_CONTACT, 1:-1] == 1.0)
+    # the bed's weight is carried: the dead weight's sag is deeper than the bare panel's
+    assert sag < static_equilibrium(spec)[1].min()
+
+
+def test_the_pressure_load_is_todays_panel_to_the_bit():
+    spec = PanelSpec(n_elements=24, pressure_pa=300.0)
+    motion = HarmonicEndMotion(FREQ, 0j, 1e-3j, 2e-4, 0.8e-3 + 0.3e-3j)
+    settings = SolverSettings(n_cycles=4)
+    a = simulate_panel(spec, motion, settings)
+    b = simulate_panel(spec, motion, settings, load=Load(pressure_pa=300.0))
+    for key, value in a.summary.items():
+        if isinstance(value, float) and key != "wall_time_s":
+            assert b.summary[key] == value, key
+    none = simulate_panel(spec, motion, settings, load=Load(model="none"))
+    bare = simulate_panel(PanelSpec(n_elements=24, pressure_pa=0.0), motion, settings)
+    assert none.summary["max_acceleration_g"] == bare.summary["max_acceleration_g"]
+
+
+def test_a_load_that_is_not_a_load_is_refused():
+    with pytest.raises(ParameterError, match="load"):
+        simulate_panel(PanelSpec(n_elements=8), HarmonicEndMotion(FREQ), SolverSettings(n_cycles=2), load="bed")
