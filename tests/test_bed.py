@@ -48,14 +48,14 @@ def test_the_flight_reference_leaves_at_one_g_and_flies_above_the_plate():
         assert all(flight_gap(p, gamma) < 0.0 for p in inside)  # the bed is above the plate in flight
 
 
-def _plate_events(gamma, periods=2, bed_kg_m2=1e-6):
+def _plate_events(gamma, periods=2, bed_kg_m2=1e-6, restitution=0.0):
     """The phases ``ωt`` [rad] at which the middle node's bed of a very stiff, taut strip driven at A sin ωt
     (both ends, A ω² = Γ g) leaves and lands, stepped one base step at a time after 6 periods."""
     amp = gamma * G0 / OMEGA**2
     spec = PanelSpec(thickness_m=0.006, slack_m=-0.003, n_elements=8, material=MooneyRivlin(C10=4.6e9, C01=1.2e9),
                      carrier_damping_ratio=0.0)
     motion = HarmonicEndMotion(FREQ, 0j, -1j * amp, 0j, -1j * amp)
-    stepper, _ = _stepper(spec, motion, SolverSettings(ramp_cycles=2.0), 1 / FREQ, bed_kg_m2, 0.0)
+    stepper, _ = _stepper(spec, motion, SolverSettings(ramp_cycles=2.0), 1 / FREQ, bed_kg_m2, restitution)
     stepper.advance(6)
     bed = stepper.bed[0]
     mid = 4
@@ -120,3 +120,35 @@ def test_the_pressure_load_is_todays_panel_to_the_bit():
 def test_a_load_that_is_not_a_load_is_refused():
     with pytest.raises(ParameterError, match="load"):
         simulate_panel(PanelSpec(n_elements=8), HarmonicEndMotion(FREQ), SolverSettings(n_cycles=2), load="bed")
+
+
+def test_the_bed_figures_of_a_rigid_plate_are_the_flights():
+    gamma = 2.0
+    _, stepper = _plate_events(gamma, periods=1)
+    code, _, rec = stepper.record(1)
+    assert code == kernel.OK
+    fig = stepper.bed_figures(rec)
+    p0, p1 = takeoff_phase(gamma), landing_phase(gamma)
+    amp = gamma * G0 / OMEGA**2
+    # the airborne share of the period, the launch speed (the plate's at take-off), the speed relative to the plate
+    # at landing, and the highest point of the flight above the plate
+    assert fig["bed_airborne_fraction"] == pytest.approx((p1 - p0) / (2 * math.pi), rel=0.01)
+    assert fig["bed_ejection_speed_m_s"] == pytest.approx(amp * OMEGA * math.cos(p0), rel=0.01)
+    bed_v = amp * OMEGA * math.cos(p0) - G0 / OMEGA * (p1 - p0)
+    assert fig["bed_landing_speed_m_s"] == pytest.approx(amp * OMEGA * math.cos(p1) - bed_v, rel=0.01)
+    phases = np.linspace(p0, p1, 2001)
+    height = max(-G0 / OMEGA**2 * flight_gap(p, gamma) for p in phases)
+    assert fig["bed_throw_height_m"] == pytest.approx(height, rel=0.01)
+    # a plastic landing loses the approach energy of the reduced mass (the light bed's own, nearly)
+    assert fig["bed_impact_power_w_m2"] > 0.0
+
+
+def test_a_bouncing_bed_comes_to_rest_between_flights():
+    """With 0 < e < 1 a landing bounces; a sequence of bounces that ends within a step is a landing to stay, so
+    the bed rests on the plate between its flights (below one g it never leaves again)."""
+    events, stepper = _plate_events(1.5, periods=2, bed_kg_m2=1e-6, restitution=0.5)
+    kinds = [kind for kind, _ in events]
+    assert "land" in kinds  # it comes to rest
+    code, _, rec = stepper.record(1)
+    fig = stepper.bed_figures(rec)
+    assert 0.0 < fig["bed_airborne_fraction"] < 1.0

@@ -267,7 +267,8 @@ class DeckStepper:
         for s, o in enumerate(m.orients):
             prec, ends = m.strip_record(arrays, nrec, s)
             step = (arrays["peak_a"][s], arrays["peak_v"][s]) if part is None else None
-            out[o] = orbits.period_peaks(m.spec, ends, m.settings, m.xs, m.ys, prec, nrec, 0.0, t0, self.period, step)
+            out[o] = orbits.period_peaks(m.spec, ends, m.settings, m.xs, m.ys, prec, nrec, 0.0, t0, self.period, step,
+                                         axial=part is None)
         return out
 
     def period_extras(self, rec: DeckRecord) -> dict:

@@ -37,6 +37,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from flipflow_opt.panel import kernel, orbits, statistics
+from flipflow_opt.panel.bed import BED_KEYS
 from flipflow_opt.panel.fatigue import ReversalStream
 from flipflow_opt.panel.periodicity import PeriodicityCheck
 from flipflow_opt.panel.result import fatigue_figures
@@ -220,7 +221,7 @@ def orbit_means(stepper: Stepper, record, k: int, settings) -> dict:
         acc = [(p[strip][1], p[strip][2], p[strip][0].pop(orbits.NODE_PEAKS)) for p in parts]
         filt = [orbits.filtered_peak_g(acc[j - 1], acc[j], acc[(j + 1) % k], settings, stepper.period)
                 for j in range(k)]
-        out[strip] = {**{key: float(np.mean([p[key] for p in peaks])) for key in orbits.PEAK_KEYS},
+        out[strip] = {**{key: float(np.mean([p[key] for p in peaks])) for key in figure_keys(peaks[0])},
                       "max_acceleration_g": float(np.mean(filt))}
     return out
 
@@ -272,22 +273,29 @@ def window(stepper: Stepper, settings, check: PeriodicityCheck, k: int, first_ch
             **series.figures(stats)}
 
 
+def figure_keys(peaks: dict) -> list:
+    """The per-period figures of a period's ``peaks`` (:func:`orbits.period_peaks`): :data:`orbits.PEAK_KEYS` and
+    a bed's (:data:`flipflow_opt.panel.bed.BED_KEYS`) where it has them."""
+    return list(orbits.PEAK_KEYS) + [k for k in BED_KEYS if k in peaks]
+
+
 def figure_statistics(out: Outcome, strip: str, summary: dict, ci_figures) -> dict:
-    """The statistics entries of a strip's summary: per figure of :data:`orbits.STAT_KEYS`, ``{key}_mean``,
-    ``{key}_window_max``, ``{key}_ci_low`` and ``{key}_ci_high``, and ``ci_half_width`` (the largest relative
-    half-width over ``ci_figures``). An orbit's interval has zero width at its figure ``summary[key]``, and its
-    maximum is that figure; a window's are its statistics; a fixed run has none (None)."""
+    """The statistics entries of a strip's summary: per figure of :data:`orbits.STAT_KEYS` (and a bed's),
+    ``{key}_mean``, ``{key}_window_max``, ``{key}_ci_low`` and ``{key}_ci_high``, and ``ci_half_width`` (the
+    largest relative half-width over ``ci_figures``). An orbit's interval has zero width at its figure
+    ``summary[key]``, and its maximum is that figure; a window's are its statistics; a fixed run has none (None)."""
     out_ = {}
+    keys = list(orbits.STAT_KEYS) + [k for k in BED_KEYS if k in summary]
     if out.converged:
         means = (out.orbit_stats or {}).get(strip, {})
-        for key in orbits.STAT_KEYS:
+        for key in keys:
             v = summary[key]
             out_.update({f"{key}_mean": means.get(key, v), f"{key}_window_max": v, f"{key}_ci_low": v,
                          f"{key}_ci_high": v})
         out_["ci_half_width"] = 0.0
         return out_
     stats = (out.window or {}).get("statistics", {}).get(strip)
-    for key in orbits.STAT_KEYS:
+    for key in keys:
         st = stats.get(key) if stats else None
         for f in ("mean", "window_max", "ci_low", "ci_high"):
             out_[f"{key}_{f}"] = st[f] if st else None
@@ -350,7 +358,7 @@ class WindowSeries:
         n = self.length
         rows, vals = [], []
         for strip in self.per:
-            for key in orbits.PEAK_KEYS:
+            for key in figure_keys(self.per[strip][0]):
                 rows.append((strip, key))
                 vals.append([p[key] for p in self.per[strip][1:1 + n]])
             rows.append((strip, "max_acceleration_g"))

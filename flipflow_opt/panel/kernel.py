@@ -559,77 +559,82 @@ def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy):
     approach speed ``u`` (``e`` the restitution) and the tangential one gives them one velocity along the deck;
     the energy ``½μ((1 − e²)u² + w²)`` (``μ`` the reduced mass, ``w`` the tangential slip speed) is counted as lost.
     Every impulse acts on node and bed equal and opposite; ``acx, acy`` become the nodes' accelerations with them.
-    A bounce shorter than a step is absorbed at the step (its energy counted as lost)."""
+    A landing whose sequence of bounces would end within the step (``2eu/(g(1 − e)) ≤ dt``, the bounces'
+    flight times under gravity summed) is a landing to stay: plastic, the bounces' energy counted as lost.
+
+    The beds' heights are advanced too (on the node in contact, whose new height is ``y + dt·v``; ballistic in
+    flight), and the airborne mass-time, the largest flight height and the time are accumulated."""
     n = y.size - 1
     mb = bprm[BED_MASS]
     e = bprm[BED_RESTITUTION]
     mu = mass * mb / (mass + mb)
+    g_n = math.sqrt(gx * gx + gy * gy)
+    inv_dth = 1.0 / dth
+    mu_b = mu / mb
+    mu_p = mu / mass
+    fb = dth / mb
+    fp = dth / mass
+    airborne = 0
     for i in range(1, n):
         vpx = vx[i] + acx[i] * dth
         vpy = vy[i] + acy[i] * dth
         contact = bed[BED_CONTACT, i] > 0.5
         fn = bed[BED_FN, i] if contact else 0.0
         ft = bed[BED_FT, i] if contact else 0.0
-        vbx = bed[BED_VX, i] + (gx + ft / mb) * dth
-        vby = bed[BED_VY, i] + (gy + fn / mb) * dth
+        vbx = bed[BED_VX, i] + gx * dth + ft * fb
+        vby = bed[BED_VY, i] + gy * dth + fn * fb
         rel = vby - vpy
         relx = vbx - vpx
         if contact:
             jn = fn * dth - mu * rel  # the step's whole normal impulse on the bed
             if jn >= 0.0:
-                jt = ft * dth - mu * relx
-                vby -= mu * rel / mb
-                vpy += mu * rel / mass
-                vbx -= mu * relx / mb
-                vpx += mu * relx / mass
-                bed[BED_FN, i] = jn / dth
-                bed[BED_FT, i] = jt / dth
+                vby -= mu_b * rel
+                vpy += mu_p * rel
+                vbx -= mu_b * relx
+                vpx += mu_p * relx
+                bed[BED_FN, i] = jn * inv_dth
+                bed[BED_FT, i] = ft - mu * relx * inv_dth
                 acc[BED_IMPULSE] += jn
             else:  # the contact would pull: take-off, the warm start taken back
-                vby -= fn / mb * dth
-                vbx -= ft / mb * dth
-                vpy += fn / mass * dth
-                vpx += ft / mass * dth
+                vby -= fn * fb
+                vbx -= ft * fb
+                vpy += fn * fp
+                vpx += ft * fp
+                contact = False
                 bed[BED_CONTACT, i] = 0.0
                 bed[BED_FN, i] = 0.0
                 bed[BED_FT, i] = 0.0
                 if abs(vby) > acc[BED_EJECT]:
                     acc[BED_EJECT] = abs(vby)
         elif rel < 0.0 and (bed[BED_Y, i] + dt * vby) - (y[i] + dt * vpy) <= 0.0:  # a landing
-            jn = -mu * (1.0 + e) * rel
-            jt = -mu * relx
+            # its bounces 2eu/g, 2e²u/g, … end within the step (2eu/(g(1 − e)) ≤ dt): the bed lands to stay
+            ee = e if 2.0 * e * (-rel) > (1.0 - e) * g_n * dt else 0.0
+            jn = -mu * (1.0 + ee) * rel
             vby += jn / mb
             vpy -= jn / mass
-            vbx += jt / mb
-            vpx -= jt / mass
-            acc[BED_LOSS] += 0.5 * mu * ((1.0 - e * e) * rel * rel + relx * relx)
+            vbx -= mu_b * relx
+            vpx += mu_p * relx
+            acc[BED_LOSS] += 0.5 * mu * ((1.0 - ee * ee) * rel * rel + relx * relx)
             acc[BED_IMPULSE] += jn
             acc[BED_LANDINGS] += 1.0
             if -rel > acc[BED_LAND]:
                 acc[BED_LAND] = -rel
-            if e == 0.0:
+            if ee == 0.0:
+                contact = True
                 bed[BED_CONTACT, i] = 1.0
         bed[BED_VX, i] = vbx
         bed[BED_VY, i] = vby
-        acx[i] = (vpx - vx[i]) / dth
-        acy[i] = (vpy - vy[i]) / dth
-
-
-@njit
-def bed_positions(y, bed, bprm, acc, dt):
-    """The beds' heights after the nodes' position update: on the node in contact, ballistic in flight; the
-    airborne mass-time, the largest flight height and the time are accumulated."""
-    n = y.size - 1
-    mb = bprm[BED_MASS]
-    for i in range(1, n):
-        if bed[BED_CONTACT, i] > 0.5:
-            bed[BED_Y, i] = y[i]
+        acx[i] = (vpx - vx[i]) * inv_dth
+        acy[i] = (vpy - vy[i]) * inv_dth
+        if contact:
+            bed[BED_Y, i] = y[i] + dt * vpy
         else:
-            bed[BED_Y, i] += dt * bed[BED_VY, i]
-            acc[BED_AIRBORNE] += mb * dt
-            h = bed[BED_Y, i] - y[i]
+            bed[BED_Y, i] += dt * vby
+            airborne += 1
+            h = bed[BED_Y, i] - (y[i] + dt * vpy)
             if h > acc[BED_THROW]:
                 acc[BED_THROW] = h
+    acc[BED_AIRBORNE] += mb * dt * airborne
     acc[BED_TIME] += dt
 
 
@@ -646,7 +651,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     over every step are accumulated into ``peak_a, peak_v``.
 
     With a bed (``bed_prm[BED_MASS] > 0``): its state ``bed`` (:data:`BED_ROWS`) is advanced by
-    :func:`bed_impulses` and :func:`bed_positions`, and ``bed_acc`` (:data:`BED_ACC_SIZE`) accumulates.
+    :func:`bed_preload` and :func:`bed_impulses`, and ``bed_acc`` (:data:`BED_ACC_SIZE`) accumulates.
 
     Returns ``(status, n_steps, n_recorded)``.
     """
@@ -746,8 +751,6 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
                 d = abs(x[i] - xs[i]) + abs(y[i] - ys[i])
                 if d > dev or d != d:  # a NaN sticks
                     dev = d
-        if has_bed:
-            bed_positions(y, bed, bed_prm, bed_acc, dt)
         vx[0] = (endp[0] - x[0]) / dt
         vy[0] = (endp[1] - y[0]) / dt
         vx[n] = (endp[2] - x[n]) / dt

@@ -24,6 +24,7 @@ import numpy as np
 
 from flipflow_opt._validation import ParameterError, check_int_range, check_positive, check_range
 from flipflow_opt.panel import kernel, mesh, orbits
+from flipflow_opt.panel.bed import bed_figures
 from flipflow_opt.panel.driver import run_to_steady_state, strip_summary, window_info
 from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.motion import HarmonicEndMotion, SampledEndMotion
@@ -355,7 +356,7 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     twin_fac = window.get("twin_factorisations", 0) if window is not None else 0
     info = {**result.info, "imex_factorisations": stepper.factorisations + twin_fac,
             "cycles_to_settle": out.cycles_to_settle}
-    summary = strip_summary(out, STRIP, result.summary, settings.ci_figures)
+    summary = strip_summary(out, STRIP, {**result.summary, **stepper.bed_figures(rec)}, settings.ci_figures)
     if window is not None:
         info["window"] = window_info(window, STRIP)
     return dataclasses.replace(result, summary=summary, info=info)
@@ -439,13 +440,15 @@ _NO_BED = (np.zeros((kernel.BED_ROWS, 1)), np.zeros(2), np.zeros(kernel.BED_ACC_
 @dataclass(frozen=True)
 class StripRecord:
     """Recorded periods of a strip: the record arrays ``(t, x, y, vx, vy, ax, ay)`` of :func:`kernel.run_segment`
-    with ``nrec`` samples, the raw squared peaks ``(|a|², |v|²)`` per node, the start ``t0`` and ``duration`` [s]."""
+    with ``nrec`` samples, the raw squared peaks ``(|a|², |v|²)`` per node, the start ``t0`` and ``duration`` [s],
+    and a bed's accumulators over the record (:data:`kernel.BED_ACC_SIZE`, None without a bed)."""
 
     arrays: list
     nrec: int
     peaks: list
     t0: float
     duration: float
+    bed_acc: np.ndarray | None = None
 
 
 def start_shape(ys, settings: SolverSettings) -> np.ndarray:
@@ -518,8 +521,18 @@ class StripStepper:
         arrays = [np.zeros(cap)] + [np.zeros((cap, nn)) for _ in range(6)]
         peaks = [np.zeros(nn), np.zeros(nn)]
         t0 = self.state[kernel.TIME]
+        if self.bed is not None:
+            self.bed[2][:] = 0.0
         code, steps, nrec = self._run(t0 + n * period, (True, rec_dt, *arrays, *peaks))
-        return code, steps, StripRecord(arrays, nrec, peaks, t0, n * period)
+        acc = self.bed[2].copy() if self.bed is not None else None
+        return code, steps, StripRecord(arrays, nrec, peaks, t0, n * period, acc)
+
+    def bed_figures(self, rec: StripRecord) -> dict:
+        """The bed's figures over the record (:func:`flipflow_opt.panel.bed.bed_figures`), or ``{}`` without a
+        bed."""
+        if self.bed is None or rec.bed_acc is None:
+            return {}
+        return bed_figures(rec.bed_acc, self.bed[1][kernel.BED_MASS], self.spec.n_elements, self.spec.span_m)
 
     def snapshot(self):
         snap = [self.x, self.y, self.vx * self.period, self.vy * self.period]
@@ -559,8 +572,11 @@ class StripStepper:
             (i0, i1), t0, step = period_slice(arrays[0][:nrec], rec.t0, self.period, part[0]), \
                 rec.t0 + part[0] * self.period, None
             arrays, nrec = [a[i0:i1] for a in arrays], i1 - i0
-        return {STRIP: orbits.period_peaks(self.spec, self.motion, self.settings, self.xs, self.ys, arrays, nrec,
-                                           self.settings.ramp_cycles * self.period, t0, self.period, step)}
+        peaks, ax, ay = orbits.period_peaks(self.spec, self.motion, self.settings, self.xs, self.ys, arrays, nrec,
+                                            self.settings.ramp_cycles * self.period, t0, self.period, step,
+                                            axial=part is None)
+        peaks.update(self.bed_figures(rec))  # a part of an orbit: the orbit's
+        return {STRIP: (peaks, ax, ay)}
 
     def period_extras(self, rec: StripRecord) -> dict:
         return {}
