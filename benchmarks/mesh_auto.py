@@ -23,6 +23,7 @@ from _common import machine_info
 from study_corners import optimise_configs, study_points
 
 from flipflow_opt.panel import mesh
+from flipflow_opt.panel.load import Load
 from flipflow_opt.pipeline.batch import evaluate_many
 from flipflow_opt.pipeline.design import Design
 from flipflow_opt.pipeline.evaluation import end_motion
@@ -38,9 +39,9 @@ def points():
     out = {"from_paper": paper,
            "thin 2.5 mm, slack 30 mm": dataclasses.replace(paper, panel=dataclasses.replace(
                paper.panel, thickness_m=0.0025, slack_m=0.030)),
-           "one-way, no pressure": dataclasses.replace(one, panel=dataclasses.replace(one.panel, pressure_pa=0.0)),
+           "one-way, no pressure": dataclasses.replace(one, load=Load(model="none")),
            "one-way, no pressure, 6 mm slack": dataclasses.replace(
-               one, panel=dataclasses.replace(one.panel, pressure_pa=0.0, slack_m=0.006))}
+               one, load=Load(model="none"), panel=dataclasses.replace(one.panel, slack_m=0.006))}
     seen = set()
     for cfg in optimise_configs():
         for label, d in study_points(cfg):

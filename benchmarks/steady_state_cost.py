@@ -18,6 +18,7 @@ import dataclasses
 
 from _common import best_of, machine_info
 
+from flipflow_opt.panel.load import Load
 from flipflow_opt.pipeline.design import Design
 from flipflow_opt.pipeline.evaluation import evaluate
 
@@ -27,9 +28,9 @@ def designs() -> dict:
     one = dataclasses.replace(d, coupling="one-way")
     return {"from_paper, two-way": d,
             "one-way, as calibrated": one,
-            "one-way, no pressure": dataclasses.replace(one, panel=dataclasses.replace(one.panel, pressure_pa=0.0)),
+            "one-way, no pressure": dataclasses.replace(one, load=Load(model="none")),
             "one-way, no pressure, 6 mm slack": dataclasses.replace(
-                one, panel=dataclasses.replace(one.panel, pressure_pa=0.0, slack_m=0.006))}
+                one, load=Load(model="none"), panel=dataclasses.replace(one.panel, slack_m=0.006))}
 
 
 def main():

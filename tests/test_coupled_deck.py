@@ -23,6 +23,7 @@ from flipflow_opt.deck import (
     static_preload,
 )
 from flipflow_opt.panel.chord import end_forces
+from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.solver import SolverSettings
 from flipflow_opt.pipeline.design import Design
 from flipflow_opt.pipeline.evaluation import METRICS, evaluate
@@ -177,9 +178,8 @@ def test_a_taut_panel_is_a_chord_spring_the_coupled_resonance_matches_coupled_mo
     the prediction is 1.2 % lower: the coupled deck carries the strips as their ends' interpolation."""
     from flipflow_opt.body.params import Exciter
     base = Design.from_paper()
-    panel = dataclasses.replace(base.panel, n_elements=N, thickness_m=0.001, slack_m=-0.003, pressure_pa=0.0,
-                                gravity_m_s2=0.0)
-    d = dataclasses.replace(base, panel=panel, body=ScreenBody.from_paper(xi_x=0.02, z_x=10.0),
+    panel = dataclasses.replace(base.panel, n_elements=N, thickness_m=0.001, slack_m=-0.003, gravity_m_s2=0.0)
+    d = dataclasses.replace(base, panel=panel, load=Load(model="none"), body=ScreenBody.from_paper(xi_x=0.02, z_x=10.0),
                             exciter=Exciter.eccentric(base.exciter.m0e / 1000))
     f_pred = sorted(coupled_modes(d.body, d.panel, d.deck, d.solver, inertia="consistent").static_hz)[2]
     f_body = sorted(coupled_modes(d.body, d.panel, d.deck, d.solver).body_hz)[2]

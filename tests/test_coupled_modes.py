@@ -9,6 +9,7 @@ from _discretisation import coarse_explicit, slack_machine
 
 from flipflow_opt.body.modes import undamped_modes_hz
 from flipflow_opt.deck import Deck, coupled_modes, deck_chord, strip_mass_coupling
+from flipflow_opt.panel.load import Load
 from flipflow_opt.pipeline import Design
 from flipflow_opt.pipeline.evaluation import evaluate_with_panel
 
@@ -17,10 +18,10 @@ def test_taut_straight_panels_add_their_axial_and_geometric_springs():
     """No bending, no load: each panel is the straight string ``t·P'(λ)/L₀`` in x and ``N/L`` in y; with the
     deck's count and width and its mass on the frames the modes are the closed form of each direction."""
     base = Design.from_paper()
-    panel = dataclasses.replace(base.panel, n_elements=40, slack_m=-0.003, bending=False, pressure_pa=0.0,
-                                gravity_m_s2=0.0, thickness_m=0.006)
+    panel = dataclasses.replace(base.panel, n_elements=40, slack_m=-0.003, bending=False, gravity_m_s2=0.0,
+                                thickness_m=0.006)
     deck = Deck(n_panels=3, width_m=0.5, lump_mass=True)
-    d = dataclasses.replace(base, panel=panel, deck=deck)
+    d = dataclasses.replace(base, panel=panel, deck=deck, load=Load(model="none"))
     m = coupled_modes(d.body, d.panel, d.deck, d.solver)
     lam = panel.span_m / panel.reference_length_m
     kx = 3 * 0.5 * panel.thickness_m * float(panel.material.tangent(lam)) / panel.reference_length_m

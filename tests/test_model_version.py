@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from flipflow_opt.panel.load import Load
 from flipflow_opt.pipeline import evaluate
 from flipflow_opt.pipeline.version import MODEL_VERSION
 from flipflow_opt.study.config import load_config
@@ -38,7 +39,7 @@ def designs() -> dict:
         periodic = dataclasses.replace(fixed, panel=dataclasses.replace(base.panel, n_elements=40),
                                        solver=dataclasses.replace(base.solver, n_cycles=None, max_cycles=40))
         unsettled = dataclasses.replace(
-            periodic, panel=dataclasses.replace(periodic.panel, pressure_pa=0.0, slack_m=0.006),
+            periodic, load=Load(model="none"), panel=dataclasses.replace(periodic.panel, slack_m=0.006),
             solver=dataclasses.replace(periodic.solver, max_cycles=24))
         out.update({f"fixed_cycles_{tag}": fixed, f"periodic_{tag}": periodic, f"unsettled_{tag}": unsettled})
     return out

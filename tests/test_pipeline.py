@@ -37,7 +37,7 @@ def test_paper_design_evaluates_to_finite_metrics(paper_record):
     for k, v in rec.items():
         if k in ("status", "panel_converged", "panel_period_multiple", "panel_orbit", "coupling"):
             continue
-        if k in ev.RUNUP_METRICS:
+        if k in ev.RUNUP_METRICS or k in ev.BED_METRICS + ev.BED_STATISTIC_METRICS:  # not asked for; no bed
             assert v is None, k
             continue
         assert v is not None and math.isfinite(v), k
@@ -60,9 +60,9 @@ def test_end_motions_equal_the_body_model(monkeypatch):
     seen = {}
     real = ev.simulate_panel
 
-    def spy(spec, motion, settings):
+    def spy(spec, motion, settings, **kw):
         seen["motion"] = motion
-        return real(spec, motion, settings)
+        return real(spec, motion, settings, **kw)
 
     monkeypatch.setattr(ev, "simulate_panel", spy)
     d = CHEAP

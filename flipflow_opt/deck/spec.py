@@ -85,14 +85,16 @@ class Deck:
             raise ParameterError("orientation", orientation, f"one of {list(ORIENTATIONS)}")
         return self.orientations().count(orientation)
 
-    def panel_mass_kg(self, panel: PanelSpec) -> float:
-        """Mass of one panel with the material on it [kg]: ``(ρ·t·L₀ + p/g·span)·width``."""
-        return (panel.mass_per_area * panel.reference_length_m + panel.pressure_pa / G0 * panel.span_m) * self.width_m
+    def panel_mass_kg(self, panel: PanelSpec, material_kg_m2: float | None = None) -> float:
+        """Mass of one panel with the material on it [kg]: ``(ρ·t·L₀ + m_mat·span)·width``, the material's areal
+        mass ``m_mat`` [kg/m²] given, or the pressure's ``p/g``."""
+        mat = panel.pressure_pa / G0 if material_kg_m2 is None else material_kg_m2
+        return (panel.mass_per_area * panel.reference_length_m + mat * panel.span_m) * self.width_m
 
-    def lumped_body(self, body: ScreenBody, panel: PanelSpec) -> ScreenBody:
+    def lumped_body(self, body: ScreenBody, panel: PanelSpec, material_kg_m2: float | None = None) -> ScreenBody:
         """The frames as the evaluation takes them: ``body`` itself, or with :attr:`lump_mass` the panels' and the
-        material's mass added, half to each frame."""
+        material's mass (:meth:`panel_mass_kg`) added, half to each frame."""
         if not self.lump_mass:
             return body
-        add = 0.5 * self.panel_mass_kg(panel) * self.n_panels
+        add = 0.5 * self.panel_mass_kg(panel, material_kg_m2) * self.n_panels
         return dataclasses.replace(body, m1=body.m1 + add, m2=body.m2 + add)

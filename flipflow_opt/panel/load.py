@@ -86,6 +86,15 @@ class Load:
         """The areal mass carried as a bed [kg/m²]: :attr:`areal_mass_kg_m2` for ``"bed"``, else 0."""
         return self.areal_mass_kg_m2 if self.model == "bed" else 0.0
 
+    def describe(self) -> str:
+        """A line for reports, e.g. ``"eq 27 pressure 425.78 Pa"`` or ``"bed 43.42 kg/m² (5.1 cm), restitution 0"``."""
+        if self.model == "pressure":
+            return f"eq 27 pressure {self.pressure_pa:g} Pa"
+        if self.model == "bed":
+            return (f"bed {self.areal_mass_kg_m2:.4g} kg/m² ({100 * self.depth_m:.2g} cm), "
+                    f"restitution {self.restitution:g}")
+        return "none (the panel's weight only)"
+
     @property
     def restitution_assumed(self) -> bool:
         """Whether the restitution is the default's assumption (a plastic landing)."""

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from flipflow_opt._validation import ParameterError, check_positive
 from flipflow_opt.body.params import Exciter, ScreenBody
 from flipflow_opt.deck.spec import Deck
+from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.solver import SolverSettings
 from flipflow_opt.panel.spec import PanelSpec
 from flipflow_opt.pipeline import calibrated
@@ -52,7 +53,8 @@ class Design:
     exciter : Exciter
         Eccentric moment (or constant force) of the exciter.
     panel : PanelSpec
-        The screen panel; its ``pressure_pa`` is the load of eq (27) (``Design.load_pa``).
+        The screen panel. Its ``pressure_pa`` is the load's follower pressure (the eq 27 pressure of
+        ``"pressure"``, else 0), whatever the panel is given: set the material with ``load``.
     operating_hz : float
         Exciter speed at the steady working condition [Hz].
     solver : SolverSettings
@@ -62,6 +64,9 @@ class Design:
     deck : Deck
         The panels on the machine: their number, width, orientations and whether their mass is lumped onto
         the frames (:class:`~flipflow_opt.deck.Deck`).
+    load : Load
+        The material on the panel (:mod:`flipflow_opt.panel.load`): the paper's eq 27 pressure (the default), a
+        bed that is thrown and lands (``"bed"``; one-way for now), or none.
     coupling : {"two-way", "one-way"}
         ``"two-way"`` (the default; the machine of ``Design.from_paper()`` is calibrated on it): the frames and
         one strip per panel orientation integrated together, the panels' end forces on the beams
@@ -77,20 +82,28 @@ class Design:
     startup: StartupSettings = field(default_factory=StartupSettings)
     deck: Deck = field(default_factory=Deck)
     coupling: str = calibrated.COUPLING
+    load: Load = field(default_factory=Load)
 
     def __post_init__(self):
         for name, cls in (("body", ScreenBody), ("exciter", Exciter), ("panel", PanelSpec),
-                          ("solver", SolverSettings), ("startup", StartupSettings), ("deck", Deck)):
+                          ("solver", SolverSettings), ("startup", StartupSettings), ("deck", Deck), ("load", Load)):
             if not isinstance(getattr(self, name), cls):
                 raise ParameterError(name, getattr(self, name), f"a {cls.__name__}")
         check_positive("operating_hz", self.operating_hz)
         if self.coupling not in COUPLINGS:
             raise ParameterError("coupling", self.coupling, f"one of {list(COUPLINGS)}")
+        if self.load.model == "bed" and self.coupling != "one-way":
+            raise ParameterError("load.model", self.load.model, "with coupling = 'one-way' (the coupled deck does "
+                                 "not carry a bed yet)")
+        # the panel's pressure is the load's (whatever the panel was given)
+        if self.panel.pressure_pa != self.load.follower_pressure_pa:
+            object.__setattr__(self, "panel", dataclasses.replace(self.panel,
+                                                                  pressure_pa=self.load.follower_pressure_pa))
 
     @property
-    def load_pa(self) -> float:
-        """Normal pressure of the material on the panel, eq (27) [Pa]."""
-        return self.panel.pressure_pa
+    def material_kg_m2(self) -> float:
+        """The material's mass on the panel [kg/m²]: the eq 27 pressure's ``p/g`` or the bed's, 0 without one."""
+        return 0.0 if self.load.model == "none" else self.load.areal_mass_kg_m2
 
     @classmethod
     def from_paper(cls, **overrides) -> Design:
@@ -109,7 +122,7 @@ class Design:
     def effective_body(self) -> ScreenBody:
         """The body used in the evaluation (with the deck's panel mass lumped onto the frames if asked:
         :meth:`Deck.lumped_body`)."""
-        return self.deck.lumped_body(self.body, self.panel)
+        return self.deck.lumped_body(self.body, self.panel, self.material_kg_m2)
 
     def parts(self) -> dict:
         """The machine's parts as the deck layer takes them (:mod:`flipflow_opt.deck`): ``body`` (the frames as

@@ -18,6 +18,7 @@ from flipflow_opt.body.steady import G0, steady_response
 from flipflow_opt.body.sweep import simulate_sweep
 from flipflow_opt.deck import simulate_coupled, simulate_coupled_runup
 from flipflow_opt.deck.spec import ORIENTATIONS
+from flipflow_opt.panel.bed import BED_KEYS
 from flipflow_opt.panel.driver import settled
 from flipflow_opt.panel.motion import HarmonicEndMotion
 from flipflow_opt.panel.solver import simulate_panel
@@ -57,8 +58,12 @@ STATISTIC_METRICS = (tuple(f"{m}_{s}" for m in HEADLINE_METRICS for s in STATIST
 #: curve is the unsourced default (``panel_fatigue_assumed``)
 FATIGUE_METRICS = ("panel_fatigue_life_h", "panel_fatigue_element", "panel_fatigue_position_m",
                    "panel_fatigue_assumed")
+#: the bed's figures (:mod:`flipflow_opt.panel.bed`; a window's with the statistics' suffixes) and its depth (None
+#: without a bed: ``Design.load.model`` other than "bed")
+BED_METRICS = BED_KEYS + ("bed_depth_m",)
+BED_STATISTIC_METRICS = tuple(f"{m}_{s}" for m in BED_KEYS for s in STATISTIC_SUFFIXES)
 METRICS = (PANEL_METRICS + STATISTIC_METRICS + FATIGUE_METRICS + BODY_METRICS + ORIENTATION_METRICS + BEAM_METRICS
-           + RUNUP_METRICS + ("coupling", "status"))
+           + RUNUP_METRICS + BED_METRICS + BED_STATISTIC_METRICS + ("coupling", "status"))
 #: Numeric metrics (what constraints and calibration targets may name).
 NUMERIC_METRICS = tuple(m for m in METRICS
                         if m not in ("status", "panel_converged", "panel_period_multiple", "panel_orbit",
@@ -181,7 +186,7 @@ def evaluate_with_panel(design: Design):
     try:
         body, r, motion = end_motion(design)
         rec = _frame_record(design, body, r)
-        res = simulate_panel(design.panel, motion, design.solver)
+        res = simulate_panel(design.panel, motion, design.solver, load=design.load)
     except Exception as err:  # noqa: BLE001 - any failure of the models is a failed design
         return _failed(f"{type(err).__name__}: {err}".splitlines()[0] + _where(err)), None
     if not res.ok:
@@ -191,7 +196,21 @@ def evaluate_with_panel(design: Design):
         rec[f"panel_fixed_to_floating_{name.removeprefix('panel_')}"] = rec[name]
     rec.update(_statistics([res.summary]))
     rec.update(_fatigue([res.summary], design))
+    rec.update(_bed(res.summary, design))
     return _finish(rec, design, res), res
+
+
+def _bed(summary: dict, design: Design) -> dict:
+    """The :data:`BED_METRICS` and :data:`BED_STATISTIC_METRICS` of a strip's summary (None without a bed)."""
+    if design.load.model != "bed":
+        return dict.fromkeys(BED_METRICS + BED_STATISTIC_METRICS)
+    out = {"bed_depth_m": design.load.depth_m}
+    for key in BED_KEYS:
+        out[key] = float(summary[key])
+        for suffix in STATISTIC_SUFFIXES:
+            v = summary.get(f"{key}_{suffix}")
+            out[f"{key}_{suffix}"] = None if v is None else float(v)
+    return out
 
 
 def _fatigue(summaries, design: Design) -> dict:

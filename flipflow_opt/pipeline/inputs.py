@@ -29,7 +29,11 @@ SOURCES = {
     "body.xi_y": "paper, steady working condition (ξy = ξx)", "body.z_y": "paper, steady working condition (zy = zx)",
     "exciter.m0e": EXCITER_FIT,
     "panel.slack_m": PANEL_FIT, "panel.thickness_m": PANEL_FIT,
-    "panel.pressure_pa": "paper, eq (27) at 18 t/h",
+    "load.pressure_pa": "paper, eq (27) at 18 t/h",
+    "load.model": "paper: the eq (27) pressure, a massless follower load",
+    "load.restitution": "assumed: a wet fine-coal bed lands plastically (used by the bed model only)",
+    "load.bulk_density_kg_m3": "assumed: fine coal's loose bulk density, 800–900 kg/m³ (the bed's depth only)",
+    "panel.pressure_pa": "derived: the load's follower pressure",
     "panel.material.state": "model choice: plane strain (a wide panel's mid-section)",
     "panel.material.": "paper, Table 1 (Mooney–Rivlin polyurethane)",
     "panel.gravity_m_s2": "standard gravity", "panel.incline_deg": "assumed: horizontal deck",
@@ -71,7 +75,7 @@ def _source(path: str) -> str | None:
 
 
 def input_provenance(design: Design, variables: dict | None = None, ties: dict | None = None) -> dict:
-    """``{path: {"value", "source"}}`` of the physical inputs of ``design`` (body, exciter, panel, operating
+    """``{path: {"value", "source"}}`` of the physical inputs of ``design`` (body, exciter, panel, load, operating
     frequency; solver settings are numerical and left out; unset optional inputs are omitted).
     ``variables``: ``{path: name}`` of the study's design variables; ``ties``: ``{y path: (x path, factor)}``
     in force."""
@@ -79,7 +83,7 @@ def input_provenance(design: Design, variables: dict | None = None, ties: dict |
     ties = ties or {}
     paper = Design.from_paper()
     out = {}
-    for part in ("body", "exciter", "panel"):
+    for part in ("body", "exciter", "panel", "load"):
         obj = getattr(design, part)
         if obj is None:
             continue

@@ -162,13 +162,13 @@ class PanelConfig(ConfigModel):
     @model_validator(mode="before")
     @classmethod
     def _moved(cls, data):
-        return _moved_keys(data, {"width_m": "[machine.deck] width_m (the panels' width is the deck's)"})
+        return _moved_keys(data, {"width_m": "[machine.deck] width_m (the panels' width is the deck's)",
+                                  "pressure_pa": "[machine.load] pressure_pa (the material is the load's)"})
 
     span_m: float | None = None
     thickness_m: float | None = None
     slack_m: float | None = None
     n_elements: int | Literal["auto"] | None = None
-    pressure_pa: float | None = None
     gravity_m_s2: float | None = None
     incline_deg: float | None = None
     loss_factor: float | None = None
@@ -241,6 +241,21 @@ class DeckConfig(ConfigModel):
         return {k: v for k, v in self if v is not None}
 
 
+class LoadConfig(ConfigModel):
+    """``[machine.load]``: the material on the panel, overrides of :class:`~flipflow_opt.panel.load.Load`
+    (``model`` "pressure" — the paper's eq 27, the default —, "bed" or "none")."""
+
+    model: Literal["pressure", "bed", "none"] | None = None
+    pressure_pa: float | None = None
+    mass_kg_m2: float | None = None
+    restitution: float | None = None
+    bulk_density_kg_m3: float | None = None
+
+    def overrides(self) -> dict:
+        """The fields that are set."""
+        return {k: v for k, v in self if v is not None}
+
+
 class StartupConfig(ConfigModel):
     """``[machine.startup]``: overrides of :class:`~flipflow_opt.pipeline.design.StartupSettings` (the start-up
     sweep; ``with_panels`` adds the coupled run-up's metrics)."""
@@ -264,6 +279,7 @@ class MachineConfig(ConfigModel):
     panel: PanelConfig = PanelConfig()
     solver: SolverConfig = SolverConfig()
     deck: DeckConfig = DeckConfig()
+    load: LoadConfig | None = None
     operating_hz: float | None = Field(default=None, gt=0.0)
     coupling: Literal["one-way", "two-way"] | None = None
     startup: StartupConfig | None = None
@@ -308,6 +324,10 @@ class MachineConfig(ConfigModel):
             kw["operating_hz"] = self.operating_hz
         if self.coupling is not None:
             kw["coupling"] = self.coupling
+        if self.load is not None:
+            from flipflow_opt.panel.load import Load
+
+            kw["load"] = with_key_prefix("machine.load", lambda: Load(**self.load.overrides()))
         if self.startup is not None:
             from flipflow_opt.pipeline.design import StartupSettings
 

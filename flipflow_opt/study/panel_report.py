@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
+from flipflow_opt.panel.load import Load
 from flipflow_opt.pipeline.calibration_bracket import FIGURE_TOLERANCE, settled_runs
 from flipflow_opt.pipeline.evaluation import natural_frequencies_hz
 from flipflow_opt.reference import FIG11_ACCELERATION_G, PANEL_REDUCTION_PCT, PANEL_STEADY
@@ -51,7 +52,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
             {"part": "panel", "value": f"span {p.span_m:g} m, width {design.deck.width_m:g} m, "
                                        f"thickness {p.thickness_m * 1e3:.4g} mm, "
                                        f"slack {p.slack_m * 1e3:.4g} mm, {p.n_elements} elements, "
-                                       f"load {p.pressure_pa:g} Pa"},
+                                       f"load: {design.load.describe()}"},
             {"part": "panel damping", "value": f"Kelvin–Voigt loss factor {p.loss_factor:g} and carrier damping ratio "
                                                f"{p.carrier_damping_ratio:g} at {p.damping_ref_hz:g} Hz (assumed)"},
             {"part": "accelerations", "value": f"{design.solver.filter_order}th-order Butterworth at "
@@ -68,7 +69,7 @@ def write_panel_report(stage: Path, *, cfg, design, cal, point, point_rec, sweep
                          "paper": _fmt(r.get("target")), "rel. error": "" if r.get("rel_error") is None
                          else f"{100 * r['rel_error']:+.1f} %", "bounds": r.get("bounds", "")})
         frozen_keys = ["panel.span_m", "deck.width_m", "panel.loss_factor", "panel.carrier_damping_ratio",
-                       "panel.n_elements", "panel.pressure_pa", "solver.filter_hz", "operating_hz", "body.xi_x",
+                       "panel.n_elements", "load.pressure_pa", "solver.filter_hz", "operating_hz", "body.xi_x",
                        "body.z_x"]
         lines += [
             "## Calibration", "",
@@ -240,7 +241,8 @@ def _inputs_table(cfg, design, m0e_body) -> list[str]:
          "status": "fixed from the paper"},
         {"input": "Table 2: m1, m2, k1x, k2x", "value": f"{b.m1:g} kg, {b.m2:g} kg, {b.k1x:g} N/m, {b.k2x:g} N/m",
          "status": "fixed from the paper"},
-        {"input": "load (eq 27 at 18 t/h)", "value": f"{p.pressure_pa:g} Pa", "status": "fixed from the paper"},
+        {"input": "load (eq 27 at 18 t/h)", "value": design.load.describe(),
+         "status": "fixed from the paper" if design.load == Load() else "set in the config"},
         {"input": "exciter eccentric moment", "value": f"{design.exciter.m0e:.5g} kg·m (Table 3: {m0e_body:.5g})",
          "status": status("exciter.m0e", m0e_src)},
         {"input": "steady condition: damping, frequency",

@@ -20,6 +20,9 @@ of an unchanged problem.
 * **3** — version 2 on the config as it is dumped (the deck's keys in ``[machine.deck]``), with
   ``hash_version = 3``.
 
+Every version sees ``[machine.load] pressure_pa`` as the ``machine.panel.pressure_pa`` it was before the load
+table existed, and the load's other keys only while set (:func:`_before_the_load`).
+
 Version 1 also leaves out the keys added after it while they are unset (:data:`AFTER_V1`). Versions 1 and 2
 see the config as it was dumped before ``[machine.deck]`` took over ``machine.lump_panel_mass`` and
 ``machine.panel.width_m`` (:func:`_before_the_deck`).
@@ -41,7 +44,7 @@ AFTER_V1 = (("machine", "panel", "left_clamp"), ("machine", "panel", "right_clam
                                                  "formulation", "imex_lag_tol", "start_perturbation_m",
                                                  "ci_half_width", "unsettled_half_width", "ci_figures",
                                                  "bootstrap_seed")),
-            ("robustness", "frequency_hz"), ("machine", "coupling"), ("machine", "startup"))
+            ("robustness", "frequency_hz"), ("machine", "coupling"), ("machine", "startup"), ("machine", "load"))
 
 
 def _before_the_deck(d: dict) -> dict:
@@ -55,6 +58,19 @@ def _before_the_deck(d: dict) -> dict:
     rest = {k: v for k, v in deck.items() if v is not None}
     if rest:
         m["deck"] = rest
+    return d
+
+
+def _before_the_load(d: dict) -> dict:
+    """The dumped config as it was before ``[machine.load]`` took over ``machine.panel.pressure_pa`` (every version
+    sees it so, and an unchanged problem keeps its hash): the load's ``pressure_pa`` as the panel's (unset: None),
+    its other keys only while set."""
+    m = d["machine"]
+    load = dict(m.pop("load", None) or {})
+    m["panel"]["pressure_pa"] = load.pop("pressure_pa", None)
+    rest = {k: v for k, v in load.items() if v is not None}
+    if rest:
+        m["load"] = rest
     return d
 
 
@@ -83,7 +99,7 @@ def _digest(part: dict) -> str:
 
 def problem_hash_v1(cfg) -> str:
     """Version 1 (frozen; see the module docstring)."""
-    d = _drop_unset(_before_the_deck(cfg.model_dump(mode="json")), AFTER_V1)
+    d = _drop_unset(_before_the_deck(_before_the_load(cfg.model_dump(mode="json"))), AFTER_V1)
     d["method"].pop("n_trials", None)
     if d["method"]["name"] != "surrogate":
         for k in ("n_doe", "tolerance", "max_elasticity"):
@@ -100,12 +116,12 @@ def problem_hash_v1(cfg) -> str:
 
 def problem_hash_v2(cfg) -> str:
     """Version 2 (frozen; see the module docstring)."""
-    return _hash_v2_on(_before_the_deck(cfg.model_dump(mode="json")), cfg, 2)
+    return _hash_v2_on(_before_the_deck(_before_the_load(cfg.model_dump(mode="json"))), cfg, 2)
 
 
 def problem_hash_v3(cfg) -> str:
     """Version 3 (see the module docstring)."""
-    return _hash_v2_on(cfg.model_dump(mode="json"), cfg, 3)
+    return _hash_v2_on(_before_the_load(cfg.model_dump(mode="json")), cfg, 3)
 
 
 def _hash_v2_on(d: dict, cfg, version: int) -> str:

@@ -1,0 +1,94 @@
+"""The load on the Design and in the config: ``Design.load``, ``[machine.load]``, the moved pressure key, the
+hashes it keeps and the bed's metrics in a record."""
+
+import copy
+import dataclasses
+import math
+
+import pytest
+from _configs import TWO, two_variable_as_pinned
+
+from flipflow_opt._validation import ParameterError
+from flipflow_opt.panel.load import Load
+from flipflow_opt.pipeline.design import Design
+from flipflow_opt.pipeline.evaluation import BED_METRICS, BED_STATISTIC_METRICS, evaluate
+from flipflow_opt.study.config import ConfigError, load_config, parse_config
+
+
+def test_the_panels_pressure_is_the_loads():
+    d = Design.from_paper()
+    assert d.load == Load() and d.panel.pressure_pa == 425.78
+    bare = dataclasses.replace(d, load=Load(model="none"))
+    assert bare.panel.pressure_pa == 0.0
+    assert dataclasses.replace(bare, load=Load(pressure_pa=300.0)).panel.pressure_pa == 300.0
+    bed = dataclasses.replace(d, load=Load(model="bed"), coupling="one-way")
+    assert bed.panel.pressure_pa == 0.0 and bed.material_kg_m2 == pytest.approx(425.78 / 9.80665)
+    assert bare.material_kg_m2 == 0.0
+    with pytest.raises(ParameterError, match="load.model"):
+        dataclasses.replace(d, load=Load(model="bed"))  # two-way: the deck has no bed yet
+    with pytest.raises(ParameterError, match="load"):
+        dataclasses.replace(d, load="bed")
+
+
+def _config(**machine):
+    data = load_config(TWO).model_dump(mode="json")
+    for k, v in machine.items():
+        data["machine"][k] = v
+    return data
+
+
+@pytest.mark.parametrize("machine, key, message", [
+    ({"panel": {"pressure_pa": 300.0}}, "machine.panel", "pressure_pa moved to [machine.load] pressure_pa"),
+    ({"load": {"model": "sand"}}, "machine.load.model", ""),
+    ({"load": {"model": "bed", "restitution": 1.5}, "coupling": "one-way"}, "machine.load.restitution", ""),
+    ({"load": {"model": "bed", "mass_kg_m2": -1.0}, "coupling": "one-way"}, "machine.load.mass_kg_m2", ""),
+    ({"load": {"model": "bed"}, "coupling": "two-way"}, "machine.load.model", "one-way"),
+])
+def test_bad_or_moved_load_keys_are_named(machine, key, message):
+    with pytest.raises(ConfigError) as info:
+        parse_config(_config(**machine), "t.toml").machine.build_design()
+    assert key in str(info.value) and message in str(info.value)
+
+
+def test_the_config_builds_the_load():
+    d = parse_config(_config(load={"model": "bed", "mass_kg_m2": 20.0, "restitution": 0.2}, coupling="one-way"),
+                     "t").machine.build_design()
+    assert d.load == Load(model="bed", mass_kg_m2=20.0, restitution=0.2)
+    assert parse_config(_config(), "t").machine.build_design().load == Load()
+
+
+def test_the_load_pressure_keeps_the_hashes_of_the_panel_key_it_replaced():
+    """``[machine.load] pressure_pa`` hashes as ``[machine.panel] pressure_pa`` did (the hashes below are what the
+    code before the load table, commit ff7a7a4, gave for the config with the panel key), so a study stored with
+    the old key resumes with the new one; a bed is a new problem."""
+    base = two_variable_as_pinned()
+    loaded = copy.deepcopy(base)
+    loaded["machine"]["load"] = {"pressure_pa": 300.0}
+    cfg = parse_config(loaded, "t")
+    for version, pinned in ((1, "ac5827e650989e085e3fa880"), (2, "6559dc57a03ccd160169e0d2"),
+                            (3, "8d158513502d1763177b8615")):
+        assert cfg.problem_hash(version).startswith(pinned)
+    plain = parse_config(base, "t")
+    assert plain.problem_hash(3).startswith("afd1b6af789905f799ff4bb4")
+    bed = copy.deepcopy(base)
+    bed["machine"]["load"] = {"model": "bed"}
+    bed["machine"]["coupling"] = "one-way"
+    assert parse_config(bed, "t").problem_hash(3) != parse_config({**copy.deepcopy(base), "machine": {
+        **base["machine"], "coupling": "one-way"}}, "t").problem_hash(3)
+
+
+def test_a_bed_design_records_its_figures_and_a_pressure_design_none():
+    d = Design.from_paper(coupling="one-way", load=Load(model="bed"))
+    d = dataclasses.replace(d, panel=dataclasses.replace(d.panel, n_elements=30),
+                            solver=dataclasses.replace(d.solver, n_cycles=6))
+    rec = evaluate(d)
+    assert rec["status"] == "ok"
+    assert rec["bed_depth_m"] == pytest.approx(Load(model="bed").depth_m)
+    for key in ("bed_airborne_fraction", "bed_throw_height_m", "bed_ejection_speed_m_s", "bed_landing_speed_m_s",
+                "bed_impact_power_w_m2"):
+        assert rec[key] is not None and math.isfinite(rec[key]) and rec[key] >= 0.0, key
+    assert 0.0 <= rec["bed_airborne_fraction"] <= 1.0
+    # the frames at the paper's machine throw the bed off the mat
+    assert rec["bed_airborne_fraction"] > 0.0 and rec["bed_throw_height_m"] > 0.0
+    plain = evaluate(dataclasses.replace(d, load=Load()))
+    assert all(plain[k] is None for k in BED_METRICS + BED_STATISTIC_METRICS)
