@@ -1,4 +1,4 @@
-"""The bed's cost per simulated period at the same mesh and step (issue 30's "at most 30 %").
+"""The bed's cost per simulated period at the same mesh and step (the target: at most 1.3× the bare panel's).
 
 The machine's panel (``Design.from_paper()``, no material pressure), one-way with the frames' motion unchanged,
 at a fixed element count: two steppers from the same static shape at the same base step (the solver's own for

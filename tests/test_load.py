@@ -92,3 +92,16 @@ def test_a_bed_design_records_its_figures_and_a_pressure_design_none():
     assert rec["bed_airborne_fraction"] > 0.0 and rec["bed_throw_height_m"] > 0.0
     plain = evaluate(dataclasses.replace(d, load=Load()))
     assert all(plain[k] is None for k in BED_METRICS + BED_STATISTIC_METRICS)
+
+
+def test_the_frames_throw_numbers_are_their_normal_acceleration_over_the_normal_gravity():
+    d = Design.from_paper(coupling="one-way")
+    d = dataclasses.replace(d, panel=dataclasses.replace(d.panel, n_elements=20),
+                            solver=dataclasses.replace(d.solver, n_cycles=3))
+    flat = evaluate(d)
+    tilted = evaluate(dataclasses.replace(d, panel=dataclasses.replace(d.panel, incline_deg=20.0)))
+    for frame in ("fixed", "floating"):
+        a = flat[f"{frame}_frame_acceleration_y_g"]
+        assert tilted[f"{frame}_frame_acceleration_y_g"] == a  # the incline rotates gravity in the panel only
+        assert flat[f"{frame}_frame_throw_number"] == pytest.approx(a, rel=1e-12)
+        assert tilted[f"{frame}_frame_throw_number"] == pytest.approx(a / math.cos(math.radians(20.0)), rel=1e-12)

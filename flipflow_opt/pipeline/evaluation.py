@@ -38,6 +38,7 @@ BODY_METRICS = (
     "floating_frame_acceleration_y_g", "relative_displacement_x_m", "phase_difference_x_deg",
     "shear_spring_power_w", "isolation_spring_power_w", "r1x_n_s_m", "r2x_n_s_m", "shear_loss_factor_x",
     "transmitted_force_n", "startup_max_displacement_m", "resonance_margin_hz", "antiresonance_margin_hz",
+    "fixed_frame_throw_number", "floating_frame_throw_number",
 )
 #: per panel orientation, the panel peaks (two-way: each orientation's strip; one-way: the one strip it runs, the
 #: fixed→floating one, and None for the other)
@@ -92,7 +93,9 @@ def _peak_magnitude(a: complex, b: complex) -> float:
 
 
 def body_metrics(design: Design, body, r) -> dict:
-    """Frame, rubber and ground metrics of the steady response ``r`` at the operating frequency."""
+    """Frame, rubber and ground metrics of the steady response ``r`` at the operating frequency. The frames' throw
+    numbers are the classical screen's: the peak acceleration normal to the deck (the frames' y) over the
+    normal component of gravity, ``a_y / (g·cos incline)``."""
     f = design.operating_hz
     w = 2 * math.pi * f
     x1, x2, y1, y2 = r.x1[0], r.x2[0], r.y1[0], r.y2[0]
@@ -106,6 +109,8 @@ def body_metrics(design: Design, body, r) -> dict:
         "floating_frame_acceleration_x_g": w * w * abs(x2) / G0,
         "fixed_frame_acceleration_y_g": w * w * abs(y1) / G0,
         "floating_frame_acceleration_y_g": w * w * abs(y2) / G0,
+        "fixed_frame_throw_number": w * w * abs(y1) / (G0 * math.cos(math.radians(design.panel.incline_deg))),
+        "floating_frame_throw_number": w * w * abs(y2) / (G0 * math.cos(math.radians(design.panel.incline_deg))),
         "relative_displacement_x_m": abs(x1 - x2),
         "phase_difference_x_deg": float(r.phase_difference_x_deg[0]),
         "shear_spring_power_w": float(shear),
