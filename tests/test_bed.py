@@ -11,7 +11,14 @@ from flipflow_opt.panel import kernel
 from flipflow_opt.panel.load import Load, flight_gap, landing_phase, takeoff_phase
 from flipflow_opt.panel.material import MooneyRivlin
 from flipflow_opt.panel.motion import HarmonicEndMotion
-from flipflow_opt.panel.solver import SolverSettings, _stepper, bed_static_spec, simulate_panel, static_equilibrium
+from flipflow_opt.panel.solver import (
+    SolverSettings,
+    _stepper,
+    bed_static_spec,
+    simulate_panel,
+    stable_step,
+    static_equilibrium,
+)
 from flipflow_opt.panel.spec import G0, PanelSpec
 
 FREQ = 13.0
@@ -152,3 +159,38 @@ def test_a_bouncing_bed_comes_to_rest_between_flights():
     code, _, rec = stepper.record(1)
     fig = stepper.bed_figures(rec)
     assert 0.0 < fig["bed_airborne_fraction"] < 1.0
+
+
+def test_below_take_off_the_bed_is_the_panel_carrying_its_mass():
+    """Driven below one g the bed never leaves, and the panel moves as the panel whose nodes carry the bed's mass
+    (its density raised by it, no pressure; no carrier damping, which acts on the panel's own mass only). The
+    difference is the contact step's splitting, first order in the step: 2e-5 here."""
+    spec = PanelSpec(n_elements=40, slack_m=-0.001, pressure_pa=0.0, carrier_damping_ratio=0.0)
+    amp = 4e-4  # A ω² = 0.27 g
+    motion = HarmonicEndMotion(FREQ, 0.3 * amp, -1j * amp, 0.3 * amp * np.exp(0.5j), -1j * amp * np.exp(0.3j))
+    settings = SolverSettings(n_cycles=20)
+    bed = simulate_panel(spec, motion, settings, load=Load(model="bed", mass_kg_m2=5.0))
+    dead = simulate_panel(bed_static_spec(spec, 5.0), motion, settings)
+    assert bed.summary["bed_airborne_fraction"] == 0.0
+    for key in ("max_displacement_m", "max_velocity_m_s", "max_acceleration_g", "max_stress_pa", "stress_range_pa"):
+        assert bed.summary[key] == pytest.approx(dead.summary[key], rel=1e-4), key
+
+
+def test_the_take_off_converges_at_first_order_in_the_step():
+    gamma = 2.0
+    amp = gamma * G0 / OMEGA**2
+    spec = PanelSpec(thickness_m=0.006, slack_m=-0.003, n_elements=8, material=MooneyRivlin(C10=4.6e9, C01=1.2e9),
+                     carrier_damping_ratio=0.0, pressure_pa=0.0)
+    motion = HarmonicEndMotion(FREQ, 0j, -1j * amp, 0j, -1j * amp)
+    xs, ys, _, _ = static_equilibrium(spec)
+    dt0 = 0.72 * stable_step(spec, xs, ys, formulation="imex")
+    errors = []
+    for k in (1, 2, 4):
+        stepper, _ = _stepper(spec, motion, SolverSettings(ramp_cycles=2.0, dt_s=dt0 / k), 1 / FREQ, 1e-6, 0.0)
+        stepper.advance(6)
+        bed = stepper.bed[0]
+        while bed[kernel.BED_CONTACT, 4] > 0.5:
+            stepper._run(stepper.t + stepper.dt)
+        errors.append(stepper.t * OMEGA % (2 * math.pi) - takeoff_phase(gamma))
+        assert 0.0 <= errors[-1] <= 1.5 * stepper.dt * OMEGA  # late by at most a step and a half
+    assert 1.5 < errors[0] / errors[1] < 3.0 and 1.5 < errors[1] / errors[2] < 3.0
