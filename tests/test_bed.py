@@ -194,3 +194,41 @@ def test_the_take_off_converges_at_first_order_in_the_step():
         errors.append(stepper.t * OMEGA % (2 * math.pi) - takeoff_phase(gamma))
         assert 0.0 <= errors[-1] <= 1.5 * stepper.dt * OMEGA  # late by at most a step and a half
     assert 1.5 < errors[0] / errors[1] < 3.0 and 1.5 < errors[1] / errors[2] < 3.0
+
+
+def _released_bed(restitution, safety, periods=3):
+    """A slack strip with fixed ends and no damping, lifted 3 cm and released with a bed of 10 kg/m² on it
+    (explicit steps: the formulation that conserves the strip's energy): ``(energy change, landing losses)`` over
+    ``periods`` [J/m], the energy the strip's and the beds' (kinetic, elastic, gravity)."""
+    from flipflow_opt.panel.energy import strip_energy
+
+    spec = PanelSpec(n_elements=30, slack_m=0.004, thickness_m=0.004, pressure_pa=0.0, loss_factor=0.0,
+                     carrier_damping_ratio=0.0)
+    settings = SolverSettings(formulation="explicit", start_perturbation_m=0.03, ramp_cycles=0.0, safety=safety)
+    stepper, _ = _stepper(spec, HarmonicEndMotion(FREQ), settings, 1 / FREQ, 10.0, restitution)
+    bed, mb = stepper.bed[0], stepper.bed[1][kernel.BED_MASS]
+
+    def energy():
+        beds = 0.5 * mb * np.sum(bed[kernel.BED_VX, 1:-1] ** 2 + bed[kernel.BED_VY, 1:-1] ** 2)
+        return (strip_energy(spec, stepper.x, stepper.y, stepper.vx, stepper.vy)["total"] + beds
+                + mb * G0 * np.sum(bed[kernel.BED_Y, 1:-1]))
+
+    e0 = energy()
+    stepper.bed[2][:] = 0.0
+    stepper.advance(periods)
+    assert stepper.bed[2][kernel.BED_LANDINGS] > 100  # the bed flies and lands, again and again
+    return energy() - e0, stepper.bed[2][kernel.BED_LOSS]
+
+
+def test_the_energy_lost_is_the_landings():
+    """Without damping the strip and its bed lose exactly what the landings lose: a plastic bed within 1 % at a
+    step of 29 µs (the machine's runs take 21–27 µs); a bouncing one's bookkeeping error is first order in the
+    step (the Moreau step's landings are judged at the step's end)."""
+    change, loss = _released_bed(0.0, 0.225)
+    assert loss > 0.5  # J/m: most of the 1.6 J/m the release gave
+    assert abs(change + loss) <= 0.01 * loss
+    errors = []
+    for safety in (0.225, 0.1125):
+        change, loss = _released_bed(0.5, safety)
+        errors.append(abs(change + loss) / loss)
+    assert errors[1] < 0.05 and 1.5 < errors[0] / errors[1] < 3.5

@@ -105,3 +105,23 @@ def test_the_frames_throw_numbers_are_their_normal_acceleration_over_the_normal_
         assert tilted[f"{frame}_frame_acceleration_y_g"] == a  # the incline rotates gravity in the panel only
         assert flat[f"{frame}_frame_throw_number"] == pytest.approx(a, rel=1e-12)
         assert tilted[f"{frame}_frame_throw_number"] == pytest.approx(a / math.cos(math.radians(20.0)), rel=1e-12)
+
+
+def test_an_optimisation_study_ranks_bed_designs_on_a_bed_constraint(tmp_path):
+    """The bed in a study: ``[machine.load]`` from the config, a ``[[constraints]]`` on a bed figure's interval, the
+    trials' table and the report (``tests/data/bed_study.toml``: one-way, 20 elements, 40 periods, 3 trials)."""
+    from pathlib import Path
+
+    import pandas as pd
+
+    from flipflow_opt.study.optimise_study import run_optimise_study
+
+    cfg = load_config(Path(__file__).resolve().parent / "data" / "bed_study.toml")
+    run_optimise_study(cfg, tmp_path, quiet=True)
+    df = pd.read_csv(tmp_path / "trials.csv")
+    done = df[df["state"] == "COMPLETE"]
+    assert len(done) == 3
+    assert done["bed_depth_m"].notna().all() and (done["bed_airborne_fraction"] >= 0).all()
+    for _, r in done.iterrows():
+        assert bool(r["feasible"]) == (r["bed_throw_height_m_ci_high"] <= 0.05), r.to_dict()
+    assert "bed_throw_height_m_ci_high" in (tmp_path / "report.md").read_text()
