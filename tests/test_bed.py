@@ -111,17 +111,21 @@ def test_a_bed_at_rest_stays_on_the_dead_weight_static_shape():
 
 
 def test_the_pressure_load_is_todays_panel_to_the_bit():
+    """The values below are what the code before the load (commit ff7a7a4) gave for this panel."""
     spec = PanelSpec(n_elements=24, pressure_pa=300.0)
     motion = HarmonicEndMotion(FREQ, 0j, 1e-3j, 2e-4, 0.8e-3 + 0.3e-3j)
     settings = SolverSettings(n_cycles=4)
     a = simulate_panel(spec, motion, settings)
     b = simulate_panel(spec, motion, settings, load=Load(pressure_pa=300.0))
+    pinned = {"max_acceleration_g": 1.536186512714391, "max_stress_pa": 219322.57241888027,
+              "stress_range_pa": 49809.484213502525, "max_displacement_m": 0.0019126631629428144}
+    for key, value in pinned.items():
+        assert a.summary[key] == value and b.summary[key] == value, key
     for key, value in a.summary.items():
         if isinstance(value, float) and key != "wall_time_s":
             assert b.summary[key] == value, key
     none = simulate_panel(spec, motion, settings, load=Load(model="none"))
-    bare = simulate_panel(PanelSpec(n_elements=24, pressure_pa=0.0), motion, settings)
-    assert none.summary["max_acceleration_g"] == bare.summary["max_acceleration_g"]
+    assert none.summary["max_acceleration_g"] == 5.723331990338049  # the bare panel's at ff7a7a4
 
 
 def test_a_load_that_is_not_a_load_is_refused():
@@ -232,3 +236,26 @@ def test_the_energy_lost_is_the_landings():
         change, loss = _released_bed(0.5, safety)
         errors.append(abs(change + loss) / loss)
     assert errors[1] < 0.05 and 1.5 < errors[0] / errors[1] < 3.5
+
+
+@pytest.mark.parametrize("formulation", ["imex", "explicit"])
+def test_a_take_off_takes_the_warm_start_back_as_the_step_applied_it(formulation):
+    """A bed in contact carries its warm start's force into the step; when it takes off, its node's step must be
+    the one of a bed already in flight. Both runs start from one state (a strip lifted 3 cm and released, with
+    the default bed): one with every bed in contact, one with the beds that take off in the first already in
+    flight. The take-off nodes' velocities after the step agree to rounding, under the IMEX solve too."""
+    spec = PanelSpec(n_elements=30, slack_m=0.004, thickness_m=0.004, pressure_pa=0.0)
+    settings = SolverSettings(formulation=formulation, start_perturbation_m=0.03, ramp_cycles=0.0)
+    contact, _ = _stepper(spec, HarmonicEndMotion(FREQ), settings, 1 / FREQ, 43.4, 0.0)
+    flying, _ = _stepper(spec, HarmonicEndMotion(FREQ), settings, 1 / FREQ, 43.4, 0.0)
+    contact._run(contact.t + contact.dt)
+    off = np.flatnonzero(contact.bed[0][kernel.BED_CONTACT] == 0.0)
+    off = off[(off > 0) & (off < spec.n_elements)]
+    assert off.size >= 5  # most of the beds leave at once
+    fb = flying.bed[0]
+    fb[kernel.BED_CONTACT, off], fb[kernel.BED_FN, off], fb[kernel.BED_FT, off] = 0.0, 0.0, 0.0
+    flying._run(flying.t + flying.dt)
+    assert np.all(flying.bed[0][kernel.BED_CONTACT, off] == 0.0)
+    scale = np.max(np.abs(contact.vy))
+    for a, b in ((contact.vy, flying.vy), (contact.vx, flying.vx), (contact.bed[0][kernel.BED_VY], fb[kernel.BED_VY])):
+        assert np.max(np.abs(a[off] - b[off])) <= 1e-12 * scale

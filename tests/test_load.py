@@ -28,6 +28,15 @@ def test_the_panels_pressure_is_the_loads():
         dataclasses.replace(d, load=Load(model="bed"))  # two-way: the deck has no bed yet
     with pytest.raises(ParameterError, match="load"):
         dataclasses.replace(d, load="bed")
+    with pytest.raises(ParameterError, match="load.pressure_pa"):
+        d.replace_path("panel.pressure_pa", 100.0)
+    assert d.replace_path("load.pressure_pa", 100.0).panel.pressure_pa == 100.0
+    # the pressure's material mass is its p/g, whatever mass the spec carries for a bed
+    assert dataclasses.replace(d, load=Load(mass_kg_m2=10.0)).material_kg_m2 == pytest.approx(425.78 / 9.80665)
+    with pytest.raises(ParameterError, match="startup.with_panels"):
+        dataclasses.replace(bed, startup=dataclasses.replace(bed.startup, with_panels=True))
+    with pytest.raises(ParameterError, match="mass_kg_m2"):
+        Load(model="bed", mass_kg_m2=0.0)
 
 
 def _config(**machine):
@@ -70,6 +79,14 @@ def test_the_load_pressure_keeps_the_hashes_of_the_panel_key_it_replaced():
         assert cfg.problem_hash(version).startswith(pinned)
     plain = parse_config(base, "t")
     assert plain.problem_hash(3).startswith("afd1b6af789905f799ff4bb4")
+    # "none" is the old pressure of 0, "pressure" the old default
+    zero, bare, explicit = copy.deepcopy(base), copy.deepcopy(base), copy.deepcopy(base)
+    zero["machine"]["load"] = {"pressure_pa": 0.0}
+    bare["machine"]["load"] = {"model": "none"}
+    explicit["machine"]["load"] = {"model": "pressure"}
+    for version in (1, 2, 3):
+        assert parse_config(bare, "t").problem_hash(version) == parse_config(zero, "t").problem_hash(version)
+        assert parse_config(explicit, "t").problem_hash(version) == plain.problem_hash(version)
     bed = copy.deepcopy(base)
     bed["machine"]["load"] = {"model": "bed"}
     bed["machine"]["coupling"] = "one-way"

@@ -26,7 +26,14 @@ import math
 import numpy as np
 
 from flipflow_opt._jit import njit
-from flipflow_opt.panel.implicit import FACTOR_INFO, FACTORISATIONS, NBLK, NEND, lagged_velocity_change
+from flipflow_opt.panel.implicit import (
+    FACTOR_INFO,
+    FACTORISATIONS,
+    NBLK,
+    NEND,
+    block_cholesky_substitute,
+    lagged_velocity_change,
+)
 from flipflow_opt.panel.parameters import (
     BENDING,
     C01,
@@ -546,7 +553,7 @@ def bed_preload(fx, fy, bed):
 
 
 @njit
-def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy):
+def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy, undo):
     """The beds' step: Moreau's velocity-level contact (Moreau, 1988; Jean, *Comput. Methods Appl. Mech. Engrg.*
     177 (1999) 235), first order in the step, warm-started with the last step's contact force
     (:func:`bed_preload`).
@@ -559,6 +566,9 @@ def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy):
     approach speed ``u`` (``e`` the restitution) and the tangential one gives them one velocity along the deck;
     the energy ``½μ((1 − e²)u² + w²)`` (``μ`` the reduced mass, ``w`` the tangential slip speed) is counted as lost.
     Every impulse acts on node and bed equal and opposite; ``acx, acy`` become the nodes' accelerations with them.
+    The warm start's force taken back at a take-off is written to ``undo`` (``(2, n+1)``, the force on the nodes
+    [N/m]) for the caller to remove through the step's implicit solve (:func:`take_back`); returns whether any
+    node took off. (With explicit steps the caller adds ``undo/mass``.)
     A landing whose sequence of bounces would end within the step (``2eu/(g(1 − e)) ≤ dt``, the bounces'
     flight times under gravity summed) is a landing to stay: plastic, the bounces' energy counted as lost.
 
@@ -573,9 +583,11 @@ def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy):
     mu_b = mu / mb
     mu_p = mu / mass
     fb = dth / mb
-    fp = dth / mass
     airborne = 0
+    took_off = False
     for i in range(1, n):
+        undo[0, i] = 0.0
+        undo[1, i] = 0.0
         vpx = vx[i] + acx[i] * dth
         vpy = vy[i] + acy[i] * dth
         contact = bed[BED_CONTACT, i] > 0.5
@@ -595,11 +607,12 @@ def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy):
                 bed[BED_FN, i] = jn * inv_dth
                 bed[BED_FT, i] = ft - mu * relx * inv_dth
                 acc[BED_IMPULSE] += jn
-            else:  # the contact would pull: take-off, the warm start taken back
+            else:  # the contact would pull: take-off, the warm start taken back (the node's by the caller)
                 vby -= fn * fb
                 vbx -= ft * fb
-                vpy += fn * fp
-                vpx += ft * fp
+                undo[0, i] = ft
+                undo[1, i] = fn
+                took_off = True
                 contact = False
                 bed[BED_CONTACT, i] = 0.0
                 bed[BED_FN, i] = 0.0
@@ -636,6 +649,27 @@ def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy):
                 acc[BED_THROW] = h
     acc[BED_AIRBORNE] += mb * dt * airborne
     acc[BED_TIME] += dt
+    return took_off
+
+
+@njit
+def take_back(undo, acx, acy, dth, mass, imex, blk):
+    """Remove the warm start's force of the nodes whose bed took off (``undo``, :func:`bed_impulses`) from their
+    accelerations as the step applied it: through the IMEX solve's factor ``blk`` (the same linear map the force
+    went through), or divided by the node mass for explicit steps."""
+    n = acx.size - 1
+    if imex:
+        for i in range(1, n):
+            undo[0, i] *= dth
+            undo[1, i] *= dth
+        block_cholesky_substitute(blk, 1, n, undo[0], undo[1])
+        for i in range(1, n):
+            acx[i] += undo[0, i] / dth
+            acy[i] += undo[1, i] / dth
+    else:
+        for i in range(1, n):
+            acx[i] += undo[0, i] / mass
+            acy[i] += undo[1, i] / mass
 
 
 @njit
@@ -681,6 +715,7 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     t_next_rec = t
     dev_limit = div_limit if div_limit < 1e300 else 1e300
     has_bed = bed_prm[BED_MASS] > 0.0
+    undo = np.zeros((2, n + 1))
     while remaining > 0:
         if imex:
             dtc, lmin = imex_forces(x, y, vx, vy, fx, fy, prm, geo)
@@ -727,7 +762,8 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
                 acx[i] = fx[i] / mass
                 acy[i] = fy[i] / mass
         if has_bed:
-            bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bed_prm, bed_acc, mass, prm[GX], prm[GY])
+            if bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bed_prm, bed_acc, mass, prm[GX], prm[GY], undo):
+                take_back(undo, acx, acy, dth, mass, imex, blk)
         if record:
             track_peaks(vx, vy, acx, acy, dt_prev, peak_a, peak_v)
             if sample_due(t, t_next_rec, rec_dt):

@@ -65,6 +65,8 @@ class Load:
             check_nonnegative("mass_kg_m2", self.mass_kg_m2)
         check_range("restitution", self.restitution, 0.0, 1.0)
         check_positive("bulk_density_kg_m3", self.bulk_density_kg_m3)
+        if self.model == "bed" and not self.areal_mass_kg_m2 > 0.0:
+            raise ParameterError("mass_kg_m2", self.areal_mass_kg_m2, "> 0 for a bed (mass_kg_m2, or pressure_pa/g)")
 
     @property
     def areal_mass_kg_m2(self) -> float:

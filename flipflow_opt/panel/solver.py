@@ -538,7 +538,8 @@ class StripStepper:
         snap = [self.x, self.y, self.vx * self.period, self.vy * self.period]
         if self.bed is not None:  # the beds' heights above their nodes and their velocities
             b = self.bed[0]
-            snap += [b[kernel.BED_Y] - self.y, b[kernel.BED_VX] * self.period, b[kernel.BED_VY] * self.period]
+            snap += [b[kernel.BED_Y, 1:-1] - self.y[1:-1], b[kernel.BED_VX, 1:-1] * self.period,
+                     b[kernel.BED_VY, 1:-1] * self.period]
         return np.concatenate(snap)
 
     def _arrays(self):

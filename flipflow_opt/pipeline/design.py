@@ -10,7 +10,7 @@ from flipflow_opt.body.params import Exciter, ScreenBody
 from flipflow_opt.deck.spec import Deck
 from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.solver import SolverSettings
-from flipflow_opt.panel.spec import PanelSpec
+from flipflow_opt.panel.spec import G0, PanelSpec
 from flipflow_opt.pipeline import calibrated
 
 
@@ -95,6 +95,9 @@ class Design:
         if self.load.model == "bed" and self.coupling != "one-way":
             raise ParameterError("load.model", self.load.model, "with coupling = 'one-way' (the coupled deck does "
                                  "not carry a bed yet)")
+        if self.load.model == "bed" and self.startup.with_panels:
+            raise ParameterError("startup.with_panels", True, "false with a bed (the coupled run-up does not carry "
+                                 "a bed yet)")
         # the panel's pressure is the load's (whatever the panel was given)
         if self.panel.pressure_pa != self.load.follower_pressure_pa:
             object.__setattr__(self, "panel", dataclasses.replace(self.panel,
@@ -103,7 +106,9 @@ class Design:
     @property
     def material_kg_m2(self) -> float:
         """The material's mass on the panel [kg/m²]: the eq 27 pressure's ``p/g`` or the bed's, 0 without one."""
-        return 0.0 if self.load.model == "none" else self.load.areal_mass_kg_m2
+        if self.load.model == "pressure":
+            return self.load.pressure_pa / G0
+        return self.load.bed_mass_kg_m2
 
     @classmethod
     def from_paper(cls, **overrides) -> Design:
@@ -137,7 +142,10 @@ class Design:
 
 
 def replace_path(obj, path: str, value):
-    """``dataclasses.replace`` along a dotted path of nested frozen dataclasses."""
+    """``dataclasses.replace`` along a dotted path of nested frozen dataclasses. A design's ``panel.pressure_pa``
+    is the load's (:class:`Design`): the path is refused, naming ``load.pressure_pa``."""
+    if isinstance(obj, Design) and path == "panel.pressure_pa":
+        raise ParameterError(path, value, "set through load.pressure_pa (the panel's pressure is the load's)")
     head, _, rest = path.partition(".")
     if not dataclasses.is_dataclass(obj) or head not in {f.name for f in dataclasses.fields(obj) if f.init}:
         raise ParameterError(path, value, f"a path of {type(obj).__name__} fields "

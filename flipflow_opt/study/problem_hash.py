@@ -64,10 +64,16 @@ def _before_the_deck(d: dict) -> dict:
 def _before_the_load(d: dict) -> dict:
     """The dumped config as it was before ``[machine.load]`` took over ``machine.panel.pressure_pa`` (every version
     sees it so, and an unchanged problem keeps its hash): the load's ``pressure_pa`` as the panel's (unset: None),
-    its other keys only while set."""
+    ``model = "none"`` as a pressure of 0 and ``"pressure"`` as nothing (the old panel's load), its other keys
+    only while set."""
     m = d["machine"]
     load = dict(m.pop("load", None) or {})
     m["panel"]["pressure_pa"] = load.pop("pressure_pa", None)
+    model = load.pop("model", None)
+    if model == "none":  # the panel without material: the old pressure of 0
+        m["panel"]["pressure_pa"] = 0.0
+    elif model not in (None, "pressure"):  # "pressure" is the old panel's load
+        load["model"] = model
     rest = {k: v for k, v in load.items() if v is not None}
     if rest:
         m["load"] = rest
