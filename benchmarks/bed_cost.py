@@ -4,9 +4,9 @@ The machine's panel (``Design.from_paper()``, no material pressure), one-way wit
 at a fixed element count: two steppers from the same static shape at the same base step (the solver's own for
 that shape, its lagged IMEX factor on), advanced ``--periods`` periods by the kernel — the panel alone and the
 panel carrying the default plastic bed (``Load(model="bed")``, its weight on at the start). Printed: the steps
-taken, the time per period and per step, and the ratio, measured in one run.
+taken, the time per period and per step (the best of interleaved repeats), and the ratio, measured in one run.
 
-    python benchmarks/bed_cost.py [--elements 130] [--periods 40] [--repeats 3]
+    python benchmarks/bed_cost.py [--elements 130] [--periods 40] [--repeats 7]
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--elements", type=int, default=130)
     ap.add_argument("--periods", type=int, default=40)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--repeats", type=int, default=7)
     args = ap.parse_args()
     print(machine_info())
     d = Design.from_paper(coupling="one-way")
@@ -57,16 +57,18 @@ def main():
     print(f"\n{args.elements} elements, {args.periods} periods, bed {bed_kg_m2:.4g} kg/m²\n")
     print("| load | steps | time [s] | per period [ms] | per step [µs] |")
     print("|---|---:|---:|---:|---:|")
+    # interleaved repeats, the best of each (the machine is noisy: both loads see the same conditions)
+    best, steps = {"none": float("inf"), "bed": float("inf")}, {}
+    for _ in range(args.repeats):
+        for name, mass in (("none", 0.0), ("bed", bed_kg_m2)):
+            t, (code, n) = best_of(lambda mass=mass: stepper(panel, motion, d.solver, mass).advance(args.periods), 1)
+            assert code == kernel.OK, kernel.STATUS_TEXT[code]
+            best[name], steps[name] = min(best[name], t), n
     per = {}
-    for name, mass in (("none", 0.0), ("bed", bed_kg_m2)):
-        def run(mass=mass):
-            s = stepper(panel, motion, d.solver, mass)
-            return s.advance(args.periods)
-
-        t, (code, steps) = best_of(run, args.repeats)
-        assert code == kernel.OK, kernel.STATUS_TEXT[code]
-        per[name] = (t / args.periods, t / steps)
-        print(f"| {name} | {steps} | {t:.2f} | {1e3 * per[name][0]:.1f} | {1e6 * per[name][1]:.2f} |", flush=True)
+    for name in ("none", "bed"):
+        t = best[name]
+        per[name] = (t / args.periods, t / steps[name])
+        print(f"| {name} | {steps[name]} | {t:.2f} | {1e3 * per[name][0]:.1f} | {1e6 * per[name][1]:.2f} |")
     print(f"\nbed / none: {per['bed'][0] / per['none'][0]:.2f}× per period, {per['bed'][1] / per['none'][1]:.2f}× "
           "per step")
 

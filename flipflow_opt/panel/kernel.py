@@ -566,9 +566,9 @@ def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy, und
     approach speed ``u`` (``e`` the restitution) and the tangential one gives them one velocity along the deck;
     the energy ``½μ((1 − e²)u² + w²)`` (``μ`` the reduced mass, ``w`` the tangential slip speed) is counted as lost.
     Every impulse acts on node and bed equal and opposite; ``acx, acy`` become the nodes' accelerations with them.
-    The warm start's force taken back at a take-off is written to ``undo`` (``(2, n+1)``, the force on the nodes
-    [N/m]) for the caller to remove through the step's implicit solve (:func:`take_back`); returns whether any
-    node took off. (With explicit steps the caller adds ``undo/mass``.)
+    The warm start's force taken back at a take-off is written to ``undo`` (``(2, n+1)``, zero on entry: the force
+    on the nodes [N/m]) for the caller to remove as the step applied it (:func:`take_back`, which zeroes it again);
+    returns whether any node took off.
     A landing whose sequence of bounces would end within the step (``2eu/(g(1 − e)) ≤ dt``, the bounces'
     flight times under gravity summed) is a landing to stay: plastic, the bounces' energy counted as lost.
 
@@ -586,8 +586,6 @@ def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy, und
     airborne = 0
     took_off = False
     for i in range(1, n):
-        undo[0, i] = 0.0
-        undo[1, i] = 0.0
         vpx = vx[i] + acx[i] * dth
         vpy = vy[i] + acy[i] * dth
         contact = bed[BED_CONTACT, i] > 0.5
@@ -670,6 +668,9 @@ def take_back(undo, acx, acy, dth, mass, imex, blk):
         for i in range(1, n):
             acx[i] += undo[0, i] / mass
             acy[i] += undo[1, i] / mass
+    for i in range(n + 1):
+        undo[0, i] = 0.0
+        undo[1, i] = 0.0
 
 
 @njit
