@@ -20,8 +20,8 @@ from _common import best_of, machine_info
 
 from flipflow_opt.panel import kernel
 from flipflow_opt.panel.load import Load
-from flipflow_opt.panel.parameters import GX, GY, L0, kernel_parameters
-from flipflow_opt.panel.solver import stable_step, start_shape, static_equilibrium, strip_stepper
+from flipflow_opt.panel.parameters import kernel_parameters
+from flipflow_opt.panel.solver import bed_arrays, stable_step, start_shape, static_equilibrium, strip_stepper
 from flipflow_opt.pipeline.design import Design
 from flipflow_opt.pipeline.evaluation import end_motion
 
@@ -33,10 +33,7 @@ def stepper(panel, motion, settings, bed_kg_m2: float):
     period = motion.period_s
     n_per = int(math.ceil(period / (0.8 * settings.safety * stable_step(panel, xs, ys, formulation="imex"))))
     y0 = start_shape(ys, settings)
-    bed = None
-    if bed_kg_m2 > 0.0:
-        mb = bed_kg_m2 * prm[L0]
-        bed = (kernel.bed_state(y0, mb, prm[GX], prm[GY]), np.array([mb, 0.0]), np.zeros(kernel.BED_ACC_SIZE))
+    bed = bed_arrays(y0, bed_kg_m2, 0.0, prm) if bed_kg_m2 > 0.0 else None
     z = np.zeros_like(xs)
     return strip_stepper(panel, motion, settings, prm, xs, ys, period, period / n_per, xs.copy(), y0, z, z.copy(),
                          bed)

@@ -525,9 +525,9 @@ BED_ROWS = 6
 BED_MASS, BED_RESTITUTION = 0, 1
 #: entries of a bed's accumulators (summed or maximised over a segment's steps): the airborne mass-time [kg·s/m],
 #: the energy lost in landings [J/m], the largest flight height [m], take-off (normal) and landing (relative
-#: normal) speeds [m/s], the landings counted, the normal impulse given to the beds [N·s/m] and the time [s]
-BED_AIRBORNE, BED_LOSS, BED_THROW, BED_EJECT, BED_LAND, BED_LANDINGS, BED_IMPULSE, BED_TIME = range(8)
-BED_ACC_SIZE = 8
+#: normal) speeds [m/s], the landings counted and the time [s]
+BED_AIRBORNE, BED_LOSS, BED_THROW, BED_EJECT, BED_LAND, BED_LANDINGS, BED_TIME = range(7)
+BED_ACC_SIZE = 7
 
 
 def bed_state(y, bed_mass: float = 0.0, gx: float = 0.0, gy: float = 0.0) -> np.ndarray:
@@ -604,7 +604,6 @@ def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy, und
                 vpx += mu_p * relx
                 bed[BED_FN, i] = jn * inv_dth
                 bed[BED_FT, i] = ft - mu * relx * inv_dth
-                acc[BED_IMPULSE] += jn
             else:  # the contact would pull: take-off, the warm start taken back (the node's by the caller)
                 vby -= fn * fb
                 vbx -= ft * fb
@@ -626,7 +625,6 @@ def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy, und
             vbx -= mu_b * relx
             vpx += mu_p * relx
             acc[BED_LOSS] += 0.5 * mu * ((1.0 - ee * ee) * rel * rel + relx * relx)
-            acc[BED_IMPULSE] += jn
             acc[BED_LANDINGS] += 1.0
             if -rel > acc[BED_LAND]:
                 acc[BED_LAND] = -rel

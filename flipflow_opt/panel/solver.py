@@ -391,12 +391,17 @@ def _stepper(spec: PanelSpec, end_motion, settings: SolverSettings, period: floa
     y0 = start_shape(ys, settings)
     bed = None
     if bed_kg_m2 > 0.0:
-        mb = bed_kg_m2 * prm[L0]
-        bed = (kernel.bed_state(y0, mb, prm[GX], prm[GY]), np.array([mb, restitution]),
-               np.zeros(kernel.BED_ACC_SIZE))
+        bed = bed_arrays(y0, bed_kg_m2, restitution, prm)
     stepper = strip_stepper(spec, end_motion, settings, prm, xs, ys, period, period / n_per, xs.copy(), y0, z,
                             z.copy(), bed)
     return stepper, (xs, ys, res, static_steps, dtc0)
+
+
+def bed_arrays(y, bed_kg_m2: float, restitution: float, prm) -> tuple:
+    """The ``(state, parameters, accumulators)`` of :func:`kernel.run_segment`'s bed: ``bed_kg_m2`` [kg/m²] on the
+    interior nodes at heights ``y``, at rest and carrying its weight, for the kernel parameters ``prm``."""
+    mb = bed_kg_m2 * prm[L0]
+    return (kernel.bed_state(y, mb, prm[GX], prm[GY]), np.array([mb, restitution]), np.zeros(kernel.BED_ACC_SIZE))
 
 
 def bed_static_spec(spec: PanelSpec, bed_kg_m2: float) -> PanelSpec:
