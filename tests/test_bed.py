@@ -239,8 +239,8 @@ def test_the_energy_lost_is_the_landings():
 
 
 @pytest.mark.parametrize("formulation", ["imex", "explicit"])
-def test_a_take_off_takes_the_warm_start_back_as_the_step_applied_it(formulation):
-    """A bed in contact carries its warm start's force into the step; when it takes off, its node's step must be
+def test_a_take_off_step_is_the_step_of_a_bed_already_in_flight(formulation):
+    """A bed in contact carries its mass and weight into the step; when it takes off, its node's step must be
     the one of a bed already in flight. Both runs start from one state (a strip lifted 3 cm and released, with
     the default bed): one with every bed in contact, one with the beds that take off in the first already in
     flight. The take-off nodes' velocities after the step agree to rounding, under the IMEX solve too."""

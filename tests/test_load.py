@@ -24,8 +24,7 @@ def test_the_panels_pressure_is_the_loads():
     bed = dataclasses.replace(d, load=Load(model="bed"), coupling="one-way")
     assert bed.panel.pressure_pa == 0.0 and bed.material_kg_m2 == pytest.approx(425.78 / 9.80665)
     assert bare.material_kg_m2 == 0.0
-    with pytest.raises(ParameterError, match="load.model"):
-        dataclasses.replace(d, load=Load(model="bed"))  # two-way: the deck has no bed yet
+    assert dataclasses.replace(d, load=Load(model="bed")).coupling == "two-way"  # the deck carries a bed
     with pytest.raises(ParameterError, match="load"):
         dataclasses.replace(d, load="bed")
     with pytest.raises(ParameterError, match="load.pressure_pa"):
@@ -33,8 +32,7 @@ def test_the_panels_pressure_is_the_loads():
     assert d.replace_path("load.pressure_pa", 100.0).panel.pressure_pa == 100.0
     # the pressure's material mass is its p/g, whatever mass the spec carries for a bed
     assert dataclasses.replace(d, load=Load(mass_kg_m2=10.0)).material_kg_m2 == pytest.approx(425.78 / 9.80665)
-    with pytest.raises(ParameterError, match="startup.with_panels"):
-        dataclasses.replace(bed, startup=dataclasses.replace(bed.startup, with_panels=True))
+    assert dataclasses.replace(bed, startup=dataclasses.replace(bed.startup, with_panels=True)).startup.with_panels
     with pytest.raises(ParameterError, match="mass_kg_m2"):
         Load(model="bed", mass_kg_m2=0.0)
 
@@ -51,7 +49,7 @@ def _config(**machine):
     ({"load": {"model": "sand"}}, "machine.load.model", ""),
     ({"load": {"model": "bed", "restitution": 1.5}, "coupling": "one-way"}, "machine.load.restitution", ""),
     ({"load": {"model": "bed", "mass_kg_m2": -1.0}, "coupling": "one-way"}, "machine.load.mass_kg_m2", ""),
-    ({"load": {"model": "bed"}, "coupling": "two-way"}, "machine.load.model", "one-way"),
+    ({"load": {"model": "bed", "restitution": -0.1}, "coupling": "two-way"}, "machine.load.restitution", ""),
 ])
 def test_bad_or_moved_load_keys_are_named(machine, key, message):
     with pytest.raises(ConfigError) as info:

@@ -37,7 +37,7 @@ def test_paper_design_evaluates_to_finite_metrics(paper_record):
     for k, v in rec.items():
         if k in ("status", "panel_converged", "panel_period_multiple", "panel_orbit", "coupling"):
             continue
-        if k in ev.RUNUP_METRICS or k in ev.BED_METRICS + ev.BED_STATISTIC_METRICS:  # not asked for; no bed
+        if k in ev.RUNUP_METRICS or k in ev.BED_METRICS + ev.BED_STATISTIC_METRICS + ev.BED_ORIENTATION_METRICS:
             assert v is None, k
             continue
         assert v is not None and math.isfinite(v), k

@@ -44,7 +44,7 @@ from flipflow_opt.body.stepping import (
     spring_forces,
     update_cells,
 )
-from flipflow_opt.panel import kernel
+from flipflow_opt.panel import contact, kernel
 from flipflow_opt.panel.implicit import (
     FACTOR_INFO,
     FACTORISATIONS,
@@ -59,7 +59,7 @@ from flipflow_opt.panel.implicit import (
     save_end_couplings,
 )
 from flipflow_opt.panel.kernel import DT_PREV, FACTORISED, MIN_STABLE_DT, TIME
-from flipflow_opt.panel.parameters import CARRIER, L0, LAG_TOL, NODE_MASS
+from flipflow_opt.panel.parameters import CARRIER, GX, GY, L0, LAG_TOL, NODE_MASS
 
 #: the end dofs' order: left x, left y, right x, right y; the frames' velocity order: vx1, vx2, vy1, vy2
 END_MAP = {"fixed_to_floating": (0, 2, 1, 3), "floating_to_fixed": (1, 3, 0, 2)}
@@ -69,14 +69,15 @@ ENERGY = ("exciter_work_j", "rubber_dissipation_j", "beam_work_on_panels_j")
 
 
 def strip_buffers(n_strips: int, n_nodes: int) -> dict:
-    """The per-strip work arrays of :func:`run_coupled`."""
+    """The per-strip work arrays of :func:`run_coupled` (``cwk``: the beds' contact work arrays,
+    :func:`flipflow_opt.panel.contact.contact_work`; zero bed masses without a bed)."""
     n = n_nodes - 1
     return {"blk": np.zeros((n_strips, n_nodes, NBLK)), "qx": np.zeros((n_strips, n)),
             "qy": np.zeros((n_strips, n)), "geo": np.zeros((n_strips, kernel.GEO_ROWS, n_nodes)),
             "ref": np.zeros((n_strips, 4, n)), "endc": np.zeros((n_strips, NEND)),
             "colx": np.zeros((n_strips, 4, n_nodes)), "coly": np.zeros((n_strips, 4, n_nodes)),
             "gx": np.zeros((n_strips, 4, n_nodes)), "gy": np.zeros((n_strips, 4, n_nodes)),
-            "smat": np.zeros((n_strips, 4, 4))}
+            "smat": np.zeros((n_strips, 4, 4)), "cwk": np.zeros((n_strips, contact.WORK_ROWS, n_nodes))}
 
 
 @njit
@@ -106,15 +107,17 @@ def _end_columns(prm, dt, endc, colx, coly):
 
 
 @njit
-def refactor(x, y, prm, dt, blk, qx, qy, geo, ref, endc, tol, colx, coly, gx, gy, smat):
-    """Keep or renew a strip's factor as :func:`flipflow_opt.panel.implicit.lagged_velocity_change` does, and with
-    a new one its end columns, ``G`` and ``S`` (module docstring). Returns False if the matrix is not positive
-    definite."""
+def refactor(x, y, prm, dt, blk, qx, qy, geo, ref, endc, tol, colx, coly, gx, gy, smat, cwk):
+    """Keep or renew a strip's factor as :func:`flipflow_opt.panel.implicit.lagged_velocity_change` does (renewed
+    too when the beds' masses on its diagonal changed: :func:`flipflow_opt.panel.contact.factor_with_beds`), and
+    with a new one its end columns, ``G`` and ``S`` (module docstring). Returns False if the matrix is not
+    positive definite."""
     n = x.size - 1
-    if factor_is_current(geo, ref, dt, tol):
+    if contact.factor_masses_current(cwk) and factor_is_current(geo, ref, dt, tol):
         return True
     eps = factor_tolerance(prm, dt, geo, tol)
     assemble(x, y, prm, dt, blk, qx, qy, 1.0 + 3.0 * eps)
+    contact.add_factor_masses(blk, cwk)
     save_end_couplings(blk, endc)
     # the end rows' own blocks (the factor below touches nodes 1 … n − 1 only) and the carrier's end-end part
     for a in range(4):
@@ -205,8 +208,8 @@ def _solve4(a, b):
 @njit
 def run_coupled(fs, q, fprm, k_i, tau_i, w0, w1, ramp, x, y, vx, vy, prm, emap, cw, fest, offs, state, t_end, dt_base,
                 safety, xs, ys, div_limit, hold_y, blk, qx, qy, geo, ref, endc, colx, coly, gx, gy, smat, energy,
-                record, rec_dt, rec_t, rec_f, rec_q, rec_x, rec_y, rec_vx, rec_vy, rec_ax, rec_ay, rec_r, peak_a,
-                peak_v):
+                bed, bed_prm, bed_acc, cwk, record, rec_dt, rec_t, rec_f, rec_q, rec_x, rec_y, rec_vx, rec_vy, rec_ax,
+                rec_ay, rec_r, peak_a, peak_v):
     """Advance frames and strips from ``state[TIME]`` to ``t_end`` (module docstring).
 
     ``fs``: the frames' state (:data:`flipflow_opt.body.stepping.STATE`: positions at t, velocities at t − ½);
@@ -219,8 +222,13 @@ def run_coupled(fs, q, fprm, k_i, tau_i, w0, w1, ramp, x, y, vx, vy, prm, emap, 
     ``record``: samples every ``rec_dt`` (frames: positions, centred velocities and accelerations; strips as
     :func:`kernel.run_segment`, the end nodes' velocity and acceleration included; ``rec_r``: the force of each
     strip on its beams per m of width, static part included), per-node peaks, and the :data:`ENERGY` sums.
-    ``hold_y`` holds the frames in y (their y velocity stays 0; for verification). Returns ``(status, steps,
-    n_recorded)``.
+    ``hold_y`` holds the frames in y (their y velocity stays 0; for verification). With a bed
+    (``bed_prm[BED_MASS] > 0``): per strip its state ``bed`` (:data:`flipflow_opt.panel.kernel.BED_ROWS`) and
+    accumulators ``bed_acc``, in contact with the strip through the step's own operator
+    (:mod:`flipflow_opt.panel.contact`): each pass of the step solves strips and frames together, and a change of
+    the contact set solves them again. ``cwk``: per strip the contact's work array
+    (:func:`~flipflow_opt.panel.contact.contact_work`, its factor's bed masses kept between calls). Returns
+    ``(status, steps, n_recorded)``.
     """
     ns = x.shape[0]
     n = x.shape[1] - 1
@@ -244,6 +252,10 @@ def run_coupled(fs, q, fprm, k_i, tau_i, w0, w1, ramp, x, y, vx, vy, prm, emap, 
     cmat = np.zeros((4, 4))
     cmat[0, 0], cmat[0, 1], cmat[1, 0], cmat[1, 1] = r1x + r2x, -r2x, -r2x, r2x
     cmat[2, 2], cmat[2, 3], cmat[3, 2], cmat[3, 3] = r1y + r2y, -r2y, -r2y, r2y
+    has_bed = bed_prm[kernel.BED_MASS] > 0.0
+    mb = bed_prm[kernel.BED_MASS]
+    amat0 = np.zeros((4, 4))
+    rhs0 = np.zeros(4)
     t, dt_prev, remaining = kernel.segment_start(state, t_end, dt_base)
     dt = dt_base
     steps = nrec = 0
@@ -268,23 +280,7 @@ def run_coupled(fs, q, fprm, k_i, tau_i, w0, w1, ramp, x, y, vx, vy, prm, emap, 
             state[TIME] = t
             return kernel.TOO_MANY_STEPS, steps, nrec
         dth = 0.5 * (dt_prev + dt)
-        # the strips: factor, z0 (ends held), the affine impulse of the beams S·Δv_e + b
-        for s in range(ns):
-            if not refactor(x[s], y[s], prm, dth, blk[s], qx[s], qy[s], geo[s], ref[s], endc[s], lag_tol, colx[s],
-                            coly[s], gx[s], gy[s], smat[s]):
-                state[TIME] = t
-                return kernel.NONFINITE, steps, nrec
-            end_forces_explicit(x[s], vx[s], vy[s], fx[s], fy[s], prm, fe[s])
-            for i in range(1, n):
-                zx[s, i] = dth * fx[s, i]
-                zy[s, i] = dth * fy[s, i]
-            block_cholesky_substitute(blk[s], 1, n, zx[s], zy[s])
-            for a in range(4):
-                acc = 0.0
-                for i in range(1, n):
-                    acc += colx[s, a, i] * zx[s, i] + coly[s, a, i] * zy[s, i]
-                bvec[s, a] = acc - dth * fe[s, a]
-        # the frames: explicit spring and exciter forces at t, one 4 × 4 solve with the strips' impulses
+        # the frames' explicit spring and exciter forces at t and their own part of the 4 × 4 system
         exciter_force(fprm, t, w0, w1, ramp, fexc, dth)
         u = fs[X1] - fs[X2]
         g0, g1, g2, g3 = spring_forces(fs, q, fprm, k_i)
@@ -293,43 +289,93 @@ def run_coupled(fs, q, fprm, k_i, tau_i, w0, w1, ramp, x, y, vx, vy, prm, emap, 
         for a in range(4):
             vold[a] = fs[VX1 + a]
         for a in range(4):
-            rhs[a] = mvec[a] * vold[a]
+            rhs0[a] = mvec[a] * vold[a]
             for b in range(4):
-                amat[a, b] = 0.5 * dth * cmat[a, b]
-                rhs[a] -= 0.5 * dth * cmat[a, b] * vold[b]
-            amat[a, a] += mvec[a]
-        rhs[0] += dth * g0
-        rhs[1] += dth * g1
-        rhs[2] += dth * g2
-        rhs[3] += dth * g3
-        for s in range(ns):
-            c = cw[s]
-            if c == 0.0:
+                amat0[a, b] = 0.5 * dth * cmat[a, b]
+                rhs0[a] -= 0.5 * dth * cmat[a, b] * vold[b]
+            amat0[a, a] += mvec[a]
+        rhs0[0] += dth * g0
+        rhs0[1] += dth * g1
+        rhs0[2] += dth * g2
+        rhs0[3] += dth * g3
+        if has_bed:
+            for s in range(ns):
+                contact.begin_step(fx[s], fy[s], bed[s], cwk[s])
+        bounced = False
+        for p in range(contact.MAX_PASSES + 1):
+            # the strips: factor, z0 (ends held), the affine impulse of the beams S·Δv_e + b
+            for s in range(ns):
+                if has_bed:
+                    contact.pass_forces(fx[s], fy[s], vx[s], vy[s], bed[s], cwk[s], mb, prm[GX], prm[GY], dth)
+                if not refactor(x[s], y[s], prm, dth, blk[s], qx[s], qy[s], geo[s], ref[s], endc[s], lag_tol,
+                                colx[s], coly[s], gx[s], gy[s], smat[s], cwk[s]):
+                    state[TIME] = t
+                    return kernel.NONFINITE, steps, nrec
+                end_forces_explicit(x[s], vx[s], vy[s], fx[s], fy[s], prm, fe[s])
+                for i in range(1, n):
+                    zx[s, i] = dth * fx[s, i]
+                    zy[s, i] = dth * fy[s, i]
+                block_cholesky_substitute(blk[s], 1, n, zx[s], zy[s])
+                for a in range(4):
+                    acc = 0.0
+                    for i in range(1, n):
+                        acc += colx[s, a, i] * zx[s, i] + coly[s, a, i] * zy[s, i]
+                    bvec[s, a] = acc - dth * fe[s, a]
+            # the frames: one 4 × 4 solve with the strips' impulses
+            for a in range(4):
+                rhs[a] = rhs0[a]
+                for b in range(4):
+                    amat[a, b] = amat0[a, b]
+            for s in range(ns):
+                c = cw[s]
+                if c == 0.0:
+                    continue
+                for a in range(4):
+                    ia = emap[s, a]
+                    acc = bvec[s, a] + dth * fest[s, a]
+                    for b in range(4):
+                        ib = emap[s, b]
+                        amat[ia, ib] += c * smat[s, a, b]
+                        acc -= smat[s, a, b] * vold[ib]
+                    rhs[ia] -= c * acc
+            if hold_y:  # the frames held in y (a verification switch): v_y⁺ = 0
+                for a in (2, 3):
+                    for b in range(4):
+                        amat[a, b] = 0.0
+                    amat[a, a] = 1.0
+                    rhs[a] = 0.0
+            _solve4(amat, rhs)  # rhs ← v⁺ of the frames
+            # the strips' ends follow the beams; their interior Δv = z0 − G·Δv_e
+            for s in range(ns):
+                for a in range(4):
+                    dve[s, a] = rhs[emap[s, a]] - vold[emap[s, a]]
+                for i in range(1, n):
+                    zx[s, i] -= gx[s, 0, i] * dve[s, 0] + gx[s, 1, i] * dve[s, 1] + gx[s, 2, i] * dve[s, 2] + \
+                        gx[s, 3, i] * dve[s, 3]
+                    zy[s, i] -= gy[s, 0, i] * dve[s, 0] + gy[s, 1, i] * dve[s, 1] + gy[s, 2, i] * dve[s, 2] + \
+                        gy[s, 3, i] * dve[s, 3]
+            if not has_bed or bounced:
+                break
+            # the beds: the contact set checked against the pass, solved again if it changed (module docstring of
+            # flipflow_opt.panel.contact), the landings' bounces last
+            changed = False
+            if p < contact.MAX_PASSES - 1:
+                for s in range(ns):
+                    if contact.check_pass(y[s], vx[s], vy[s], zx[s], zy[s], bed[s], cwk[s], mb, prm[GX], prm[GY],
+                                          dth, dt):
+                        changed = True
+            if changed:
                 continue
-            for a in range(4):
-                ia = emap[s, a]
-                acc = bvec[s, a] + dth * fest[s, a]
-                for b in range(4):
-                    ib = emap[s, b]
-                    amat[ia, ib] += c * smat[s, a, b]
-                    acc -= smat[s, a, b] * vold[ib]
-                rhs[ia] -= c * acc
-        if hold_y:  # the frames held in y (a verification switch): v_y⁺ = 0
-            for a in (2, 3):
-                for b in range(4):
-                    amat[a, b] = 0.0
-                amat[a, a] = 1.0
-                rhs[a] = 0.0
-        _solve4(amat, rhs)  # rhs ← v⁺ of the frames
-        # the strips' ends follow the beams; their interior Δv = z0 − G·Δv_e
-        for s in range(ns):
-            for a in range(4):
-                dve[s, a] = rhs[emap[s, a]] - vold[emap[s, a]]
-            for i in range(1, n):
-                zx[s, i] -= gx[s, 0, i] * dve[s, 0] + gx[s, 1, i] * dve[s, 1] + gx[s, 2, i] * dve[s, 2] + \
-                    gx[s, 3, i] * dve[s, 3]
-                zy[s, i] -= gy[s, 0, i] * dve[s, 0] + gy[s, 1, i] * dve[s, 1] + gy[s, 2, i] * dve[s, 2] + \
-                    gy[s, 3, i] * dve[s, 3]
+            for s in range(ns):
+                if contact.plan_bounces(vx[s], vy[s], zx[s], zy[s], bed[s], cwk[s], bed_prm, bed_acc[s], prm[GX],
+                                        prm[GY], dth, dt):
+                    bounced = True
+            if not bounced:
+                break
+        if has_bed:
+            for s in range(ns):
+                contact.finish_step(y[s], vx[s], vy[s], zx[s], zy[s], bed[s], cwk[s], bed_prm, bed_acc[s], prm[GX],
+                                    prm[GY], dth, dt)
         if record:
             for a in range(4):
                 vbar = 0.5 * (vold[a] + rhs[a])

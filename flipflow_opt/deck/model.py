@@ -18,10 +18,19 @@ from flipflow_opt.body.stepping import M1, M2, STATE, VX1, VY1, exciter_force, f
 from flipflow_opt.deck import kernel as ck
 from flipflow_opt.deck.spec import Deck
 from flipflow_opt.panel import kernel, mesh
+from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.motion import HarmonicEndMotion
-from flipflow_opt.panel.parameters import NODE_MASS, kernel_parameters
-from flipflow_opt.panel.solver import SolverSettings, stable_step, start_shape, static_equilibrium, strip_stepper
-from flipflow_opt.panel.spec import PanelSpec
+from flipflow_opt.panel.parameters import GX, GY, NODE_MASS, kernel_parameters
+from flipflow_opt.panel.solver import (
+    SolverSettings,
+    bed_arrays,
+    bed_static_spec,
+    stable_step,
+    start_shape,
+    static_equilibrium,
+    strip_stepper,
+)
+from flipflow_opt.panel.spec import G0, PanelSpec
 
 #: the frames' recorded channels (positions, then centred velocities, then accelerations)
 FRAME_CHANNELS = ("x1", "x2", "y1", "y2")
@@ -34,9 +43,11 @@ def end_amplitudes(r, orientation: str, i: int = 0) -> tuple:
     return f if orientation == "fixed_to_floating" else (f[2], f[3], f[0], f[1])
 
 
-def resolved_panel(body, exciter, panel: PanelSpec, settings: SolverSettings, operating_hz: float) -> PanelSpec:
+def resolved_panel(body, exciter, panel: PanelSpec, settings: SolverSettings, operating_hz: float,
+                   load: Load | None = None) -> PanelSpec:
     """``panel`` with ``n_elements = "auto"`` resolved (:func:`flipflow_opt.panel.mesh.resolve`) by a pilot of
-    the fixed→floating strip under the body's own steady response at ``operating_hz``; ``panel`` itself when it
+    the fixed→floating strip under the body's own steady response at ``operating_hz`` (with a bed, of the panel
+    carrying it as a dead weight: :func:`~flipflow_opt.panel.solver.bed_static_spec`); ``panel`` itself when it
     has a count."""
     if not mesh.is_auto(panel):
         return panel
@@ -44,7 +55,11 @@ def resolved_panel(body, exciter, panel: PanelSpec, settings: SolverSettings, op
 
     r = steady_response(body, np.array([operating_hz]), exciter)
     motion = HarmonicEndMotion(operating_hz, *end_amplitudes(r, "fixed_to_floating"))
-    return mesh.resolve(panel, motion, settings)
+    if load is None:
+        return mesh.resolve(panel, motion, settings)
+    panel = dataclasses.replace(panel, pressure_pa=load.follower_pressure_pa)
+    pilot = mesh.resolve(bed_static_spec(panel, load.bed_mass_kg_m2), motion, settings)
+    return dataclasses.replace(panel, n_elements=pilot.n_elements)
 
 
 class RecordedEnds:
@@ -64,8 +79,9 @@ class RecordedEnds:
 @dataclasses.dataclass
 class DeckState:
     """The coupled system's state: per strip (first axis) node positions and half-step velocities, the frames'
-    (:data:`flipflow_opt.body.stepping.STATE`), the Maxwell cells', the kernel's state vector and the strips'
-    factor buffers."""
+    (:data:`flipflow_opt.body.stepping.STATE`), the Maxwell cells', the kernel's state vector, the strips'
+    factor buffers, and per strip its bed's state and accumulators (:data:`flipflow_opt.panel.kernel.BED_ROWS`,
+    :data:`~flipflow_opt.panel.kernel.BED_ACC_SIZE`; one unused column without a bed)."""
 
     x: np.ndarray
     y: np.ndarray
@@ -75,6 +91,8 @@ class DeckState:
     q: np.ndarray
     kstate: np.ndarray
     bufs: dict
+    bed: np.ndarray
+    bed_acc: np.ndarray
 
     @property
     def t(self) -> float:
@@ -82,30 +100,39 @@ class DeckState:
 
     def copy(self) -> DeckState:
         return DeckState(self.x.copy(), self.y.copy(), self.vx.copy(), self.vy.copy(), self.fs.copy(), self.q.copy(),
-                         self.kstate.copy(), {k: v.copy() for k, v in self.bufs.items()})
+                         self.kstate.copy(), {k: v.copy() for k, v in self.bufs.items()}, self.bed.copy(),
+                         self.bed_acc.copy())
 
     def assign(self, other: DeckState) -> None:
         """Take ``other``'s values into this state's arrays (in place)."""
-        for name in ("x", "y", "vx", "vy", "fs", "q", "kstate"):
+        for name in ("x", "y", "vx", "vy", "fs", "q", "kstate", "bed", "bed_acc"):
             getattr(self, name)[...] = getattr(other, name)
         for k, v in other.bufs.items():
             self.bufs[k][...] = v
 
     def snapshot(self, period: float) -> np.ndarray:
-        """Positions (strips, frames, cells), then velocities × ``period``: the periodicity check's vector."""
-        return np.concatenate([self.x.ravel(), self.y.ravel(), self.fs[:4], self.q, self.vx.ravel() * period,
-                               self.vy.ravel() * period, self.fs[VX1:] * period])
+        """Positions (strips, frames, cells), then velocities × ``period``: the periodicity check's vector; with
+        beds, their heights above their nodes and their velocities × ``period`` after them."""
+        snap = [self.x.ravel(), self.y.ravel(), self.fs[:4], self.q, self.vx.ravel() * period,
+                self.vy.ravel() * period, self.fs[VX1:] * period]
+        if self.bed.shape[2] == self.x.shape[1]:
+            b = self.bed[:, :, 1:-1]
+            snap += [(b[:, kernel.BED_Y] - self.y[:, 1:-1]).ravel(), b[:, kernel.BED_VX].ravel() * period,
+                     b[:, kernel.BED_VY].ravel() * period]
+        return np.concatenate(snap)
 
 
 #: the parts of a machine the coupled deck is built from (the keyword arguments of :class:`CoupledDeck`,
 #: :func:`flipflow_opt.deck.simulate_coupled` and :func:`flipflow_opt.deck.simulate_coupled_runup`)
-PARTS = {"body": ScreenBody, "exciter": Exciter, "panel": PanelSpec, "deck": Deck, "settings": SolverSettings}
+PARTS = {"body": ScreenBody, "exciter": Exciter, "panel": PanelSpec, "deck": Deck, "settings": SolverSettings,
+         "load": Load}
 
 
 def check_parts(**parts) -> None:
-    """A ParameterError naming the first of ``parts`` (:data:`PARTS`) that is not of its type."""
+    """A ParameterError naming the first of ``parts`` (:data:`PARTS`) that is not of its type (``load`` may be
+    None)."""
     for name, value in parts.items():
-        if not isinstance(value, PARTS[name]):
+        if not isinstance(value, PARTS[name]) and not (name == "load" and value is None):
             raise ParameterError(name, value, f"a {PARTS[name].__name__}")
 
 
@@ -120,8 +147,14 @@ class CoupledDeck:
     width), ``cw`` (width × count × coupling factor per strip) and the energy sums ``energy``."""
 
     def __init__(self, body: ScreenBody, exciter: Exciter, panel: PanelSpec, deck: Deck, settings: SolverSettings,
-                 operating_hz: float, coupling_factor: float = 1.0, hold_y: bool = False):
-        check_parts(body=body, exciter=exciter, panel=panel, deck=deck, settings=settings)
+                 operating_hz: float, coupling_factor: float = 1.0, hold_y: bool = False, load: Load | None = None):
+        check_parts(body=body, exciter=exciter, panel=panel, deck=deck, settings=settings, load=load)
+        if load is not None:
+            panel = dataclasses.replace(panel, pressure_pa=load.follower_pressure_pa)
+        self.load = load
+        self.bed_kg_m2 = load.bed_mass_kg_m2 if load is not None else 0.0
+        material = (panel.pressure_pa / G0) if load is None else (
+            load.pressure_pa / G0 if load.model == "pressure" else self.bed_kg_m2)
         check_positive("operating_hz", operating_hz)
         check_range("coupling_factor", coupling_factor, 0.0, 1.0)
         if settings.formulation != "imex":
@@ -131,14 +164,14 @@ class CoupledDeck:
         self.settings, self.spec, self.deck, self.exciter = settings, panel, deck, exciter
         self.operating_hz = operating_hz
         self.coupling_factor, self.hold_y = coupling_factor, bool(hold_y)
-        self.body = deck.lumped_body(body, panel)
+        self.body = deck.lumped_body(body, panel, material)
         self.period = 1.0 / operating_hz
         self.omega = 2 * math.pi * operating_hz
         self.orients = deck.distinct_orientations()
         ns = self.ns = len(self.orients)
         lag = settings.imex_lag_tol if settings.safety <= 0.9 else 0.0
         self.prm = kernel_parameters(self.spec, "imex", lag)
-        self.xs, self.ys, _, _ = static_equilibrium(self.spec, settings)
+        self.xs, self.ys, _, _ = static_equilibrium(bed_static_spec(self.spec, self.bed_kg_m2), settings)
         n1 = self.n1 = self.xs.size
         self.dtc0 = stable_step(self.spec, self.xs, self.ys, formulation="imex")
         self.dt = self.period / int(math.ceil(self.period / (0.8 * settings.safety * self.dtc0)))
@@ -162,6 +195,8 @@ class CoupledDeck:
         self.fest = np.tile(self.fe_static, (ns, 1))
         self.div_limit = settings.divergence_span_factor * self.spec.span_m
         self.energy = np.zeros(len(ck.ENERGY))
+        restitution = load.restitution if load is not None else 0.0
+        self.bed_prm = bed_arrays(self.ys, self.bed_kg_m2, restitution, self.prm)[1]
         d1, d2, d3 = np.zeros(1), np.zeros((1, 1)), np.zeros((ns, 1, 1))
         self._no_rec = (False, 1.0, d1, d2, d2, d3, d3, d3, d3, d3, d3, d3, np.zeros((ns, 1)), np.zeros((ns, 1)))
 
@@ -169,9 +204,19 @@ class CoupledDeck:
         """Everything at rest at ``t0``: the strips in their static shape (lifted by the settings'
         ``start_perturbation_m``: :func:`~flipflow_opt.panel.solver.start_shape`), the frames and cells at zero."""
         x, y = np.tile(self.xs, (self.ns, 1)), np.tile(start_shape(self.ys, self.settings), (self.ns, 1))
+        if self.has_bed:
+            bed = np.stack([kernel.bed_state(y[s], self.bed_prm[kernel.BED_MASS], self.prm[GX], self.prm[GY])
+                            for s in range(self.ns)])
+        else:
+            bed = np.zeros((self.ns, kernel.BED_ROWS, 1))
         return DeckState(x, y, np.zeros_like(x), np.zeros_like(x), np.zeros(len(STATE)), np.zeros(self.k_i.size),
                          kernel.run_state(t0, self.dt if dt_prev is None else dt_prev),
-                         ck.strip_buffers(self.ns, self.n1))
+                         ck.strip_buffers(self.ns, self.n1), bed, np.zeros((self.ns, kernel.BED_ACC_SIZE)))
+
+    @property
+    def has_bed(self) -> bool:
+        """Whether the strips carry a bed (:mod:`flipflow_opt.panel.load`)."""
+        return self.bed_kg_m2 > 0.0
 
     def run(self, st: DeckState, t_end: float, rec=None, speed=None):
         """Advance ``st`` to ``t_end`` (``rec``: the record arrays of :meth:`record_arrays`; ``speed``: the exciter's
@@ -185,7 +230,7 @@ class CoupledDeck:
                               self.prm, self.emap, self.cw, self.fest, self.offs, st.kstate, t_end, self.dt,
                               self.settings.safety, self.xs, self.ys, self.div_limit, self.hold_y, b["blk"], b["qx"],
                               b["qy"], b["geo"], b["ref"], b["endc"], b["colx"], b["coly"], b["gx"], b["gy"],
-                              b["smat"], self.energy, *r)
+                              b["smat"], self.energy, st.bed, self.bed_prm, st.bed_acc, b["cwk"], *r)
 
     def record_arrays(self, duration: float, rec_hz: float) -> dict:
         """Record arrays for ``duration`` [s] sampled at ``rec_hz`` (or every step, if coarser)."""
@@ -215,8 +260,9 @@ class CoupledDeck:
         dts, steps = [], 0
         for s, o in enumerate(self.orients):
             motion = HarmonicEndMotion(self.operating_hz, *end_amplitudes(r, o))
+            bed = (st.bed[s], self.bed_prm, st.bed_acc[s]) if self.has_bed else None
             strip = strip_stepper(self.spec, motion, self.settings, self.prm, self.xs, self.ys, period, self.dt,
-                                  st.x[s], st.y[s], st.vx[s], st.vy[s])
+                                  st.x[s], st.y[s], st.vx[s], st.vy[s], bed)
             for k in range(1, n_periods + 1):
                 code, n = strip.settle_to(k)
                 steps += n

@@ -27,6 +27,8 @@ from flipflow_opt.body.profiles import LinearRamp
 from flipflow_opt.deck.model import CoupledDeck, resolved_panel
 from flipflow_opt.deck.spec import Deck
 from flipflow_opt.panel import kernel
+from flipflow_opt.panel.bed import bed_figures
+from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.result import surface_stresses
 from flipflow_opt.panel.solver import SolverSettings
 from flipflow_opt.panel.spec import G0, PanelSpec
@@ -39,7 +41,8 @@ def simulate_coupled_runup(body: ScreenBody, exciter: Exciter, panel: PanelSpec,
                            settings: SolverSettings, operating_hz: float, *,
                            ramp_rate_hz_s: float = RAMP_RATE_HZ_S, rel_band: float = 0.25,
                            coupling_factor: float = 1.0, profile=None, duration_s: float | None = None,
-                           chunk_s: float = 0.1, record_hz: float | None = None, sample_hz: float = 1000.0) -> dict:
+                           chunk_s: float = 0.1, record_hz: float | None = None, sample_hz: float = 1000.0,
+                           load: Load | None = None) -> dict:
     """The coupled run-up of a machine (its parts as :func:`flipflow_opt.deck.simulate_coupled`'s; module
     docstring): from rest to ``operating_hz`` at ``ramp_rate_hz_s`` [Hz/s], the passage window ``±rel_band``
     around the first undamped mode. Returns a dict with ``status``,
@@ -50,12 +53,14 @@ def simulate_coupled_runup(body: ScreenBody, exciter: Exciter, panel: PanelSpec,
     sweep). ``profile``: another :class:`~flipflow_opt.body.profiles.LinearRamp` of the speed (from
     rest; e.g. Table 3's 0–25 Hz in 6 s), run for ``duration_s`` (default its ramp + 1 s). ``sweep``: the frames'
     record every ``1/sample_hz`` in the columns of :func:`flipflow_opt.body.sweep.simulate_sweep` (``t_s,
-    freq_hz, x1_m …, vx1_m_s …, ax1_m_s2 …, ax1_g …``), for :func:`flipflow_opt.body.analyse_sweep`."""
+    freq_hz, x1_m …, vx1_m_s …, ax1_m_s2 …, ax1_g …``), for :func:`flipflow_opt.body.analyse_sweep`.
+    ``load``: the material on the panels, as :func:`flipflow_opt.deck.simulate_coupled`'s (a bed rides on every
+    strip from rest: ``per_orientation`` then has its figures over the run-up, :mod:`flipflow_opt.panel.bed`)."""
     t_wall = time.perf_counter()
     check_positive("ramp_rate_hz_s", ramp_rate_hz_s)
     check_positive("rel_band", rel_band)
-    panel = resolved_panel(body, exciter, panel, settings, operating_hz)
-    m = CoupledDeck(body, exciter, panel, deck, settings, operating_hz, coupling_factor)
+    panel = resolved_panel(body, exciter, panel, settings, operating_hz, load)
+    m = CoupledDeck(body, exciter, panel, deck, settings, operating_hz, coupling_factor, load=load)
     if profile is None:
         profile = LinearRamp(0.0, operating_hz, operating_hz / ramp_rate_hz_s)
     if getattr(profile, "kind", None) != "linear_ramp" or profile.f_start_hz != 0.0:
@@ -94,6 +99,9 @@ def simulate_coupled_runup(body: ScreenBody, exciter: Exciter, panel: PanelSpec,
                 p["max_stress_pa"], p["t_max_stress_s"] = float(peak[j]), float(t[j])
             p["max_acceleration_raw_g"] = max(p["max_acceleration_raw_g"],
                                               float(np.sqrt(rec["peak_a"][i].max()) / G0))
+    if m.has_bed:
+        for s, o in enumerate(m.orients):
+            per[o].update(bed_figures(st.bed_acc[s], m.bed_prm[kernel.BED_MASS], m.spec.n_elements, m.spec.span_m))
     t_f, frames = np.concatenate(t_f), np.concatenate(frames)
     x1 = frames[:, 0]
     freq = np.where(t_f < ramp, f_op * t_f / ramp, f_op)

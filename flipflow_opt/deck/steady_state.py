@@ -34,7 +34,9 @@ from flipflow_opt.deck.forces import beam_forces, beam_metrics, integral, panel_
 from flipflow_opt.deck.model import FRAME_CHANNELS, CoupledDeck, DeckState, resolved_panel
 from flipflow_opt.deck.spec import Deck
 from flipflow_opt.panel import kernel, orbits
+from flipflow_opt.panel.bed import bed_figures
 from flipflow_opt.panel.driver import run_to_steady_state, strip_summary, window_info
+from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.result import build_result
 from flipflow_opt.panel.solver import SolverSettings, period_slice
 from flipflow_opt.panel.spec import PanelSpec
@@ -82,7 +84,7 @@ def fundamental(t, sig, freq_hz, duration):
 def simulate_coupled(body: ScreenBody, exciter: Exciter, panel: PanelSpec, deck: Deck,
                      settings: SolverSettings, operating_hz: float, *,
                      coupling_factor: float = 1.0, start: str = "one-way", run_in_cycles: int = 2,
-                     record_hz: float | None = None, hold_y: bool = False) -> CoupledResult:
+                     record_hz: float | None = None, hold_y: bool = False, load: Load | None = None) -> CoupledResult:
     """The two-way coupled periodic steady state of a machine (module docstring).
 
     With ``settings.n_cycles`` set, the run takes that many periods (the run-in included; at least the run-in
@@ -112,13 +114,17 @@ def simulate_coupled(body: ScreenBody, exciter: Exciter, panel: PanelSpec, deck:
     hold_y : bool
         Hold the frames in y (their y motion zero, the panels' vertical forces taken by the ground): a
         verification switch (the mirror symmetry of the two orientations), not a machine.
+    load : Load, optional
+        The material on the panels (:mod:`flipflow_opt.panel.load`; it replaces ``panel.pressure_pa``). None:
+        the panel's pressure as a follower load. A bed rides on every strip; its figures join each panel's
+        summary and ``energy["bed_impact_loss_j"]`` is its landings' loss over the recorded periods [J].
     """
     t_wall = time.perf_counter()
     if start not in STARTS:
         raise ParameterError("start", start, f"one of {list(STARTS)}")
     check_int_range("run_in_cycles", run_in_cycles, 0, 1000)
-    panel = resolved_panel(body, exciter, panel, settings, operating_hz)
-    m = CoupledDeck(body, exciter, panel, deck, settings, operating_hz, coupling_factor, hold_y)
+    panel = resolved_panel(body, exciter, panel, settings, operating_hz, load)
+    m = CoupledDeck(body, exciter, panel, deck, settings, operating_hz, coupling_factor, hold_y, load)
     period, f = m.period, operating_hz
     r = steady_response(m.body, np.array([f]), exciter)
     if hold_y:
@@ -154,7 +160,8 @@ def simulate_coupled(body: ScreenBody, exciter: Exciter, panel: PanelSpec, deck:
                            n_halvings=int(st.kstate[kernel.HALVINGS]),
                            min_stable_dt_s=float(st.kstate[kernel.MIN_STABLE_DT]), static_residual=0.0,
                            static_steps=0, stable_dt_static_s=m.dtc0)
-        panels[o] = dataclasses.replace(res, summary=strip_summary(out, o, res.summary, settings.ci_figures))
+        summary = {**res.summary, **stepper.bed_figures(out.record, s)}
+        panels[o] = dataclasses.replace(res, summary=strip_summary(out, o, summary, settings.ci_figures))
         reactions[o] = rec["r"][s, :nrec].copy()
         pw = panel_power(m.spec, prec[1], prec[2], prec[3], prec[4])
         panel_energy[o] = {k_: integral(t_rec, v, duration) for k_, v in pw.items()}
@@ -173,6 +180,8 @@ def simulate_coupled(body: ScreenBody, exciter: Exciter, panel: PanelSpec, deck:
     harmonics = SteadyResponse(np.array([f]), *amps)
     en = dict(zip(ck.ENERGY, (float(e) for e in m.energy)))
     en["panels"] = panel_energy
+    if m.has_bed:
+        en["bed_impact_loss_j"] = float(np.dot(m.cw, out.record.bed_acc[:, kernel.BED_LOSS]))
     en["panel_net_j"] = float(sum(m.cw[s] * (panel_energy[o]["dissipation_w"] - panel_energy[o]["pressure_w"]
                                              - panel_energy[o]["weight_w"]) for s, o in enumerate(m.orients)))
     twin_fac = window.get("twin_factorisations", 0) if window is not None else 0
@@ -198,6 +207,7 @@ class DeckRecord:
     nrec: int
     t0: float
     duration: float
+    bed_acc: np.ndarray | None = None
 
 
 class DeckStepper:
@@ -235,9 +245,18 @@ class DeckStepper:
         duration = n * self.period
         rec = self.m.record_arrays(duration, self.rec_hz)
         self.m.energy[:] = 0.0
+        self.st.bed_acc[:] = 0.0
         t0 = self.st.t
         code, steps, nrec = self.m.run(self.st, t0 + duration, rec)
-        return code, steps, DeckRecord(rec, nrec, t0, duration)
+        return code, steps, DeckRecord(rec, nrec, t0, duration, self.st.bed_acc.copy() if self.m.has_bed else None)
+
+    def bed_figures(self, rec: DeckRecord, s: int) -> dict:
+        """Strip ``s``'s bed figures over the record (:func:`flipflow_opt.panel.bed.bed_figures`), ``{}`` without a
+        bed."""
+        if rec.bed_acc is None:
+            return {}
+        m = self.m
+        return bed_figures(rec.bed_acc[s], m.bed_prm[kernel.BED_MASS], m.spec.n_elements, m.spec.span_m)
 
     def snapshot(self):
         return self.st.snapshot(self.period)
@@ -251,7 +270,10 @@ class DeckStepper:
 
     def perturbed(self, amplitude_m: float) -> DeckStepper:
         twin = self.st.copy()
-        twin.y += orbits.twin_perturbation(self.m.n1, amplitude_m)
+        lift = orbits.twin_perturbation(self.m.n1, amplitude_m)
+        twin.y += lift
+        if self.m.has_bed:  # the beds ride on their lifted nodes
+            twin.bed[:, kernel.BED_Y] += lift
         return DeckStepper(self.m, twin, self.rec_hz)
 
     def separation(self, other: DeckStepper) -> float:
@@ -269,6 +291,7 @@ class DeckStepper:
             step = (arrays["peak_a"][s], arrays["peak_v"][s]) if part is None else None
             out[o] = orbits.period_peaks(m.spec, ends, m.settings, m.xs, m.ys, prec, nrec, 0.0, t0, self.period, step,
                                          axial=part is None)
+            out[o][0].update(self.bed_figures(rec, s))  # a part of an orbit: the orbit's
         return out
 
     def period_extras(self, rec: DeckRecord) -> dict:

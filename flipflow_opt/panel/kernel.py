@@ -26,12 +26,34 @@ import math
 import numpy as np
 
 from flipflow_opt._jit import njit
+from flipflow_opt.panel.contact import (  # noqa: F401 - the bed's rows and entries, re-exported for the callers
+    BED_ACC_SIZE,
+    BED_AIRBORNE,
+    BED_CONTACT,
+    BED_EJECT,
+    BED_FN,
+    BED_FT,
+    BED_LAND,
+    BED_LANDINGS,
+    BED_LOSS,
+    BED_MASS,
+    BED_RESTITUTION,
+    BED_ROWS,
+    BED_THROW,
+    BED_TIME,
+    BED_VX,
+    BED_VY,
+    BED_Y,
+    WORK_ROWS,
+    bed_state,
+    bed_velocity_change,
+    contact_work,
+)
 from flipflow_opt.panel.implicit import (
     FACTOR_INFO,
     FACTORISATIONS,
     NBLK,
     NEND,
-    block_cholesky_substitute,
     lagged_velocity_change,
 )
 from flipflow_opt.panel.parameters import (
@@ -516,161 +538,6 @@ def sample_strip(row, x, y, vx, vy, ax, ay, dt_prev, rec_x, rec_y, rec_vx, rec_v
     rec_y[row, n] = y[n]
 
 
-#: rows of a strip's bed state ``(BED_ROWS, n+1)`` (:func:`bed_impulses`): the bed's height along the deck's normal
-#: [m], its velocity along the deck and the normal [m/s] (half-step, as the nodes'), whether it is in contact, and
-#: the contact's force on the bed along the normal and the deck [N per m of width] of the last step
-BED_Y, BED_VX, BED_VY, BED_CONTACT, BED_FN, BED_FT = 0, 1, 2, 3, 4, 5
-BED_ROWS = 6
-#: entries of a bed's parameters: the bed mass per interior node [kg per m of width] and the restitution
-BED_MASS, BED_RESTITUTION = 0, 1
-#: entries of a bed's accumulators (summed or maximised over a segment's steps): the airborne mass-time [kg·s/m],
-#: the energy lost in landings [J/m], the largest flight height [m], take-off (normal) and landing (relative
-#: normal) speeds [m/s], the landings counted and the time [s]
-BED_AIRBORNE, BED_LOSS, BED_THROW, BED_EJECT, BED_LAND, BED_LANDINGS, BED_TIME = range(7)
-BED_ACC_SIZE = 7
-
-
-def bed_state(y, bed_mass: float = 0.0, gx: float = 0.0, gy: float = 0.0) -> np.ndarray:
-    """A bed at rest on the nodes' heights ``y``: every node in contact, carrying the weight ``bed_mass·g`` of its
-    bed [N per m of width] (gravity ``gx, gy`` [m/s²])."""
-    bed = np.zeros((BED_ROWS, np.asarray(y).size))
-    bed[BED_Y] = y
-    bed[BED_CONTACT] = 1.0
-    bed[BED_FN, 1:-1] = -bed_mass * gy
-    bed[BED_FT, 1:-1] = -bed_mass * gx
-    return bed
-
-
-@njit
-def bed_preload(fx, fy, bed):
-    """The contact forces of the last step on the nodes in contact (``−`` the forces on their beds), added to the
-    nodes' forces before the step's velocity change: the warm start of :func:`bed_impulses`."""
-    n = fx.size - 1
-    for i in range(1, n):
-        if bed[BED_CONTACT, i] > 0.5:
-            fx[i] -= bed[BED_FT, i]
-            fy[i] -= bed[BED_FN, i]
-
-
-@njit
-def bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bprm, acc, mass, gx, gy, undo):
-    """The beds' step: Moreau's velocity-level contact (Moreau, 1988; Jean, *Comput. Methods Appl. Mech. Engrg.*
-    177 (1999) 235), first order in the step, warm-started with the last step's contact force
-    (:func:`bed_preload`).
-
-    The nodes' trial half-step velocities ``v + a·dth`` (their accelerations with the warm start's force) and the
-    beds' (gravity and the warm start's force) are found. In sustained contact the correction impulse that gives
-    node and bed one velocity is added to the warm start's; if the total normal impulse would pull, the bed takes
-    off: the warm start is taken back and the bed flies from its ballistic velocity. A bed in flight that the
-    node meets by the end of the step, approaching, lands: the normal impulse leaves them at ``−e`` times their
-    approach speed ``u`` (``e`` the restitution) and the tangential one gives them one velocity along the deck;
-    the energy ``½μ((1 − e²)u² + w²)`` (``μ`` the reduced mass, ``w`` the tangential slip speed) is counted as lost.
-    Every impulse acts on node and bed equal and opposite; ``acx, acy`` become the nodes' accelerations with them.
-    The warm start's force taken back at a take-off is written to ``undo`` (``(2, n+1)``, zero on entry: the force
-    on the nodes [N/m]) for the caller to remove as the step applied it (:func:`take_back`, which zeroes it again);
-    returns whether any node took off.
-    A landing whose sequence of bounces would end within the step (``2eu/(g(1 − e)) ≤ dt``, the bounces'
-    flight times under gravity summed) is a landing to stay: plastic, the bounces' energy counted as lost.
-
-    The beds' heights are advanced too (on the node in contact, whose new height is ``y + dt·v``; ballistic in
-    flight), and the airborne mass-time, the largest flight height and the time are accumulated."""
-    n = y.size - 1
-    mb = bprm[BED_MASS]
-    e = bprm[BED_RESTITUTION]
-    mu = mass * mb / (mass + mb)
-    g_n = math.sqrt(gx * gx + gy * gy)
-    inv_dth = 1.0 / dth
-    mu_b = mu / mb
-    mu_p = mu / mass
-    fb = dth / mb
-    airborne = 0
-    took_off = False
-    for i in range(1, n):
-        vpx = vx[i] + acx[i] * dth
-        vpy = vy[i] + acy[i] * dth
-        contact = bed[BED_CONTACT, i] > 0.5
-        fn = bed[BED_FN, i] if contact else 0.0
-        ft = bed[BED_FT, i] if contact else 0.0
-        vbx = bed[BED_VX, i] + gx * dth + ft * fb
-        vby = bed[BED_VY, i] + gy * dth + fn * fb
-        rel = vby - vpy
-        relx = vbx - vpx
-        if contact:
-            jn = fn * dth - mu * rel  # the step's whole normal impulse on the bed
-            if jn >= 0.0:
-                vby -= mu_b * rel
-                vpy += mu_p * rel
-                vbx -= mu_b * relx
-                vpx += mu_p * relx
-                bed[BED_FN, i] = jn * inv_dth
-                bed[BED_FT, i] = ft - mu * relx * inv_dth
-            else:  # the contact would pull: take-off, the warm start taken back (the node's by the caller)
-                vby -= fn * fb
-                vbx -= ft * fb
-                undo[0, i] = ft
-                undo[1, i] = fn
-                took_off = True
-                contact = False
-                bed[BED_CONTACT, i] = 0.0
-                bed[BED_FN, i] = 0.0
-                bed[BED_FT, i] = 0.0
-                if abs(vby) > acc[BED_EJECT]:
-                    acc[BED_EJECT] = abs(vby)
-        elif rel < 0.0 and (bed[BED_Y, i] + dt * vby) - (y[i] + dt * vpy) <= 0.0:  # a landing
-            # its bounces 2eu/g, 2e²u/g, … end within the step (2eu/(g(1 − e)) ≤ dt): the bed lands to stay
-            ee = e if 2.0 * e * (-rel) > (1.0 - e) * g_n * dt else 0.0
-            jn = -mu * (1.0 + ee) * rel
-            vby += jn / mb
-            vpy -= jn / mass
-            vbx -= mu_b * relx
-            vpx += mu_p * relx
-            acc[BED_LOSS] += 0.5 * mu * ((1.0 - ee * ee) * rel * rel + relx * relx)
-            acc[BED_LANDINGS] += 1.0
-            if -rel > acc[BED_LAND]:
-                acc[BED_LAND] = -rel
-            if ee == 0.0:
-                contact = True
-                bed[BED_CONTACT, i] = 1.0
-        bed[BED_VX, i] = vbx
-        bed[BED_VY, i] = vby
-        acx[i] = (vpx - vx[i]) * inv_dth
-        acy[i] = (vpy - vy[i]) * inv_dth
-        if contact:
-            bed[BED_Y, i] = y[i] + dt * vpy
-        else:
-            bed[BED_Y, i] += dt * vby
-            airborne += 1
-            h = bed[BED_Y, i] - (y[i] + dt * vpy)
-            if h > acc[BED_THROW]:
-                acc[BED_THROW] = h
-    acc[BED_AIRBORNE] += mb * dt * airborne
-    acc[BED_TIME] += dt
-    return took_off
-
-
-@njit
-def take_back(undo, acx, acy, dth, mass, imex, blk):
-    """Remove the warm start's force of the nodes whose bed took off (``undo``, :func:`bed_impulses`) from their
-    accelerations as the step applied it: through the IMEX solve's factor ``blk`` (the same linear map the force
-    went through), or divided by the node mass for explicit steps."""
-    n = acx.size - 1
-    if imex:
-        for i in range(1, n):
-            undo[0, i] *= dth
-            undo[1, i] *= dth
-        block_cholesky_substitute(blk, 1, n, undo[0], undo[1])
-        for i in range(1, n):
-            acx[i] += undo[0, i] / dth
-            acy[i] += undo[1, i] / dth
-    else:
-        for i in range(1, n):
-            acx[i] += undo[0, i] / mass
-            acy[i] += undo[1, i] / mass
-    for i in range(n + 1):
-        undo[0, i] = 0.0
-        undo[1, i] = 0.0
-
-
 @njit
 def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc_t, pc_c, ramp_T, span,
                 safety, forced, allow_unstable, xs, ys, div_limit, record, rec_dt, rec_t, rec_x, rec_y, rec_vx,
@@ -683,8 +550,8 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     from the segment start, and the per-node peaks of the raw acceleration and velocity magnitudes
     over every step are accumulated into ``peak_a, peak_v``.
 
-    With a bed (``bed_prm[BED_MASS] > 0``): its state ``bed`` (:data:`BED_ROWS`) is advanced by
-    :func:`bed_preload` and :func:`bed_impulses`, and ``bed_acc`` (:data:`BED_ACC_SIZE`) accumulates.
+    With a bed (``bed_prm[BED_MASS] > 0``): its state ``bed`` (:data:`BED_ROWS`) is advanced with the strip's step
+    by :func:`flipflow_opt.panel.contact.bed_velocity_change`, and ``bed_acc`` (:data:`BED_ACC_SIZE`) accumulates.
 
     Returns ``(status, n_steps, n_recorded)``.
     """
@@ -714,14 +581,12 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
     t_next_rec = t
     dev_limit = div_limit if div_limit < 1e300 else 1e300
     has_bed = bed_prm[BED_MASS] > 0.0
-    undo = np.zeros((2, n + 1))
+    cwk = contact_work(n + 1) if has_bed else np.zeros((WORK_ROWS, 1))
     while remaining > 0:
         if imex:
             dtc, lmin = imex_forces(x, y, vx, vy, fx, fy, prm, geo)
         else:
             dtc, lmin = forces(x, y, vx, vy, fx, fy, prm, True, work)
-        if has_bed:
-            bed_preload(fx, fy, bed)
         if lmin < lcollapse:
             state[TIME] = t
             return COLLAPSED, steps, nrec
@@ -749,6 +614,15 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
             dve_y[0] = (endp[1] - y[0]) / dt - vy[0]
             dve_x[1] = (endp[2] - x[n]) / dt - vx[n]
             dve_y[1] = (endp[3] - y[n]) / dt - vy[n]
+        if has_bed:
+            if not bed_velocity_change(x, y, vx, vy, fx, fy, prm, dth, dt, dve_x, dve_y, blk, qx, qy, acx, acy, geo,
+                                       ref, endc, lag_tol, imex, mass, prm[GX], prm[GY], bed, bed_prm, bed_acc, cwk):
+                state[TIME] = t
+                return NONFINITE, steps, nrec
+            for i in range(1, n):
+                acx[i] /= dth
+                acy[i] /= dth
+        elif imex:
             if not lagged_velocity_change(x, y, fx, fy, prm, dth, dve_x, dve_y, blk, qx, qy, acx, acy, geo, ref, endc,
                                           lag_tol):
                 state[TIME] = t
@@ -760,9 +634,6 @@ def run_segment(x, y, vx, vy, state, t_end, dt_base, prm, mode, omega, fcoef, pc
             for i in range(1, n):
                 acx[i] = fx[i] / mass
                 acy[i] = fy[i] / mass
-        if has_bed:
-            if bed_impulses(y, vx, vy, acx, acy, dth, dt, bed, bed_prm, bed_acc, mass, prm[GX], prm[GY], undo):
-                take_back(undo, acx, acy, dth, mass, imex, blk)
         if record:
             track_peaks(vx, vy, acx, acy, dt_prev, peak_a, peak_v)
             if sample_due(t, t_next_rec, rec_dt):

@@ -92,12 +92,6 @@ class Design:
         check_positive("operating_hz", self.operating_hz)
         if self.coupling not in COUPLINGS:
             raise ParameterError("coupling", self.coupling, f"one of {list(COUPLINGS)}")
-        if self.load.model == "bed" and self.coupling != "one-way":
-            raise ParameterError("load.model", self.load.model, "with coupling = 'one-way' (the coupled deck does "
-                                 "not carry a bed yet)")
-        if self.load.model == "bed" and self.startup.with_panels:
-            raise ParameterError("startup.with_panels", True, "false with a bed (the coupled run-up does not carry "
-                                 "a bed yet)")
         # the panel's pressure is the load's (whatever the panel was given)
         if self.panel.pressure_pa != self.load.follower_pressure_pa:
             object.__setattr__(self, "panel", dataclasses.replace(self.panel,
@@ -131,10 +125,10 @@ class Design:
 
     def parts(self) -> dict:
         """The machine's parts as the deck layer takes them (:mod:`flipflow_opt.deck`): ``body`` (the frames as
-        given: the deck lumps its own mass), ``exciter``, ``panel``, ``deck``, ``settings`` (the solver) and
-        ``operating_hz``; e.g. ``simulate_coupled(**design.parts())``."""
+        given: the deck lumps its own mass), ``exciter``, ``panel``, ``deck``, ``settings`` (the solver),
+        ``operating_hz`` and ``load``; e.g. ``simulate_coupled(**design.parts())``."""
         return {"body": self.body, "exciter": self.exciter, "panel": self.panel, "deck": self.deck,
-                "settings": self.solver, "operating_hz": self.operating_hz}
+                "settings": self.solver, "operating_hz": self.operating_hz, "load": self.load}
 
     def replace_path(self, path: str, value) -> Design:
         """A copy with one nested field changed, e.g. ``"panel.slack_m"`` or ``"exciter.m0e"``."""

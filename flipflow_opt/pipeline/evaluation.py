@@ -63,8 +63,11 @@ FATIGUE_METRICS = ("panel_fatigue_life_h", "panel_fatigue_element", "panel_fatig
 #: without a bed: ``Design.load.model`` other than "bed")
 BED_METRICS = BED_KEYS + ("bed_depth_m",)
 BED_STATISTIC_METRICS = tuple(f"{m}_{s}" for m in BED_KEYS for s in STATISTIC_SUFFIXES)
+#: per panel orientation, the bed's figures (as :data:`ORIENTATION_METRICS`: one-way only the fixed→floating one);
+#: the headline ``bed_*`` is the larger of the orientations, each figure on its own, with that strip's statistics
+BED_ORIENTATION_METRICS = tuple(f"bed_{o}_{k.removeprefix('bed_')}" for o in ORIENTATIONS for k in BED_KEYS)
 METRICS = (PANEL_METRICS + STATISTIC_METRICS + FATIGUE_METRICS + BODY_METRICS + ORIENTATION_METRICS + BEAM_METRICS
-           + RUNUP_METRICS + BED_METRICS + BED_STATISTIC_METRICS + ("coupling", "status"))
+           + RUNUP_METRICS + BED_METRICS + BED_STATISTIC_METRICS + BED_ORIENTATION_METRICS + ("coupling", "status"))
 #: Numeric metrics (what constraints and calibration targets may name).
 NUMERIC_METRICS = tuple(m for m in METRICS
                         if m not in ("status", "panel_converged", "panel_period_multiple", "panel_orbit",
@@ -201,19 +204,24 @@ def evaluate_with_panel(design: Design):
         rec[f"panel_fixed_to_floating_{name.removeprefix('panel_')}"] = rec[name]
     rec.update(_statistics([res.summary]))
     rec.update(_fatigue([res.summary], design))
-    rec.update(_bed(res.summary, design))
+    rec.update(_bed({ORIENTATIONS[0]: res.summary}, design))
     return _finish(rec, design, res), res
 
 
-def _bed(summary: dict, design: Design) -> dict:
-    """The :data:`BED_METRICS` and :data:`BED_STATISTIC_METRICS` of a strip's summary (None without a bed)."""
+def _bed(summaries: dict, design: Design) -> dict:
+    """The :data:`BED_METRICS`, :data:`BED_STATISTIC_METRICS` and :data:`BED_ORIENTATION_METRICS` of the strips'
+    summaries by orientation (None without a bed, and for an orientation not run)."""
+    out = dict.fromkeys(BED_METRICS + BED_STATISTIC_METRICS + BED_ORIENTATION_METRICS)
     if design.load.model != "bed":
-        return dict.fromkeys(BED_METRICS + BED_STATISTIC_METRICS)
-    out = {"bed_depth_m": design.load.depth_m}
+        return out
+    out["bed_depth_m"] = design.load.depth_m
     for key in BED_KEYS:
-        out[key] = float(summary[key])
+        for o, sm in summaries.items():
+            out[f"bed_{o}_{key.removeprefix('bed_')}"] = float(sm[key])
+        src = max(summaries.values(), key=lambda sm: sm[key])
+        out[key] = float(src[key])
         for suffix in STATISTIC_SUFFIXES:
-            v = summary.get(f"{key}_{suffix}")
+            v = src.get(f"{key}_{suffix}")
             out[f"{key}_{suffix}"] = None if v is None else float(v)
     return out
 
@@ -307,6 +315,7 @@ def evaluate_coupled(design: Design):
     strips = [p.summary for p in res.panels.values()]
     rec.update(_statistics(strips))
     rec.update(_fatigue(strips, design))
+    rec.update(_bed({o: p.summary for o, p in res.panels.items()}, design))
     rec.update(res.info["beam_metrics"])
     return _finish(rec, design, res), res
 
