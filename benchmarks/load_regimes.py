@@ -1,6 +1,7 @@
-"""What the load model does to the machine, one-way: which panels reach the flip regime.
+"""What the load model does to the machine, one-way and two-way: which panels reach the flip regime.
 
-At ``Design.from_paper()`` with the frames' motion unchanged (``coupling = "one-way"``), for the three load models
+At ``Design.from_paper()`` — with the frames' motion unchanged (``--coupling one-way``), or on the coupled deck
+(``--coupling two-way``, the worse orientation's figures) — for the three load models
 (the eq 27 pressure, the plastic bed of the same mass, no material): the machine's panel, a slack × thickness
 grid around it, and the feed rate at the machine's panel (0.25–1.5× the paper's 425.78 Pa, as the pressure or
 as the bed's mass). Printed per design: the orbit, the panel's filtered acceleration and velocity, its deflection,
@@ -10,7 +11,7 @@ regime is taken as the panel hanging tension-free for part of a period at above 
 The budget is ``--max-cycles`` periods (default 300, below the solver's 800: a table over 40 designs, the chaotic
 ones' intervals wider; ``panel_ci_half_width`` is printed).
 
-    python benchmarks/load_regimes.py [--max-cycles 300] [--jobs 2]
+    python benchmarks/load_regimes.py [--coupling one-way] [--max-cycles 300] [--elements auto] [--jobs 2]
 """
 
 from __future__ import annotations
@@ -36,9 +37,10 @@ def loads(feed: float = 1.0) -> dict:
     return {"pressure": Load(pressure_pa=p), "bed": Load(model="bed", pressure_pa=p), "none": Load(model="none")}
 
 
-def designs(max_cycles: int) -> list[tuple[str, float, float, float, Design]]:
-    base = Design.from_paper(coupling="one-way")
-    base = dataclasses.replace(base, solver=dataclasses.replace(base.solver, max_cycles=max_cycles))
+def designs(max_cycles: int, coupling: str = "one-way", elements="auto") -> list[tuple]:
+    base = Design.from_paper(coupling=coupling)
+    base = dataclasses.replace(base, solver=dataclasses.replace(base.solver, max_cycles=max_cycles),
+                               panel=dataclasses.replace(base.panel, n_elements=elements))
     out = []
     for slack in SLACKS_MM:
         for thick in THICKNESSES_MM:
@@ -60,23 +62,29 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--max-cycles", type=int, default=300)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--coupling", choices=("one-way", "two-way"), default="one-way")
+    ap.add_argument("--elements", default="auto", help="elements per strip, or auto (the solver's resolution)")
     args = ap.parse_args()
+    elements = args.elements if args.elements == "auto" else int(args.elements)
     print(machine_info())
-    rows = designs(args.max_cycles)
+    rows = designs(args.max_cycles, args.coupling, elements)
     t0 = time.perf_counter()
     recs = evaluate_many([d for *_, d in rows], processes=args.jobs, cache=None)
-    print(f"\n{len(rows)} designs in {time.perf_counter() - t0:.0f} s (max_cycles {args.max_cycles})\n")
-    print("| load | slack [mm] | thickness [mm] | feed | orbit | acc. [g] | vel. [m/s] | defl. [mm] | stress range "
-          "[kPa] | tension-free | rel. x [mm] | phase [°] | bed airborne | throw [mm] | half-width | flips |")
-    print("|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
+    print(f"\n{len(rows)} designs {args.coupling} in {time.perf_counter() - t0:.0f} s (max_cycles {args.max_cycles}, "
+          f"elements {args.elements})\n")
+    print("| load | slack [mm] | thickness [mm] | feed | orbit | acc. [g] | gross [g] | panel throw | vel. [m/s] | "
+          "defl. [mm] | stress range [kPa] | tension-free | rel. x [mm] | phase [°] | bed airborne | throw [mm] | "
+          "half-width | flips |")
+    print("|---|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|")
     for (name, slack, thick, feed, _), r in zip(rows, recs):
         if r["status"] != "ok":
-            print(f"| {name} | {slack:g} | {thick:g} | {feed:g} | {r['status']} |" + " |" * 11)
+            print(f"| {name} | {slack:g} | {thick:g} | {feed:g} | {r['status']} |" + " |" * 13)
             continue
         flips = r["panel_tension_free_fraction"] > 0.0 and r["panel_max_acceleration_g"] > 20.0
         throw = r["bed_throw_height_m"]
         print(f"| {name} | {slack:g} | {thick:g} | {feed:g} | {r['panel_orbit']} | "
-              f"{r['panel_max_acceleration_g']:.1f} | {r['panel_max_velocity_m_s']:.2f} | "
+              f"{r['panel_max_acceleration_g']:.1f} | {r['panel_max_acceleration_gross_g']:.1f} | "
+              f"{r['panel_throw_number']:.1f} | {r['panel_max_velocity_m_s']:.2f} | "
               f"{1e3 * r['panel_max_deflection_m']:.1f} | {1e-3 * r['panel_stress_range_pa']:.0f} | "
               f"{r['panel_tension_free_fraction']:.2f} | {1e3 * r['relative_displacement_x_m']:.2f} | "
               f"{r['phase_difference_x_deg']:.0f} | {fmt(r['bed_airborne_fraction'], '.2f')} | "

@@ -25,6 +25,7 @@ from flipflow_opt.panel.solver import (
     SolverSettings,
     bed_arrays,
     bed_static_spec,
+    reading_settings,
     stable_step,
     start_shape,
     static_equilibrium,
@@ -149,6 +150,7 @@ class CoupledDeck:
     def __init__(self, body: ScreenBody, exciter: Exciter, panel: PanelSpec, deck: Deck, settings: SolverSettings,
                  operating_hz: float, coupling_factor: float = 1.0, hold_y: bool = False, load: Load | None = None):
         check_parts(body=body, exciter=exciter, panel=panel, deck=deck, settings=settings, load=load)
+        settings = reading_settings(panel, settings)
         if load is not None:
             panel = dataclasses.replace(panel, pressure_pa=load.follower_pressure_pa)
         self.load = load

@@ -30,7 +30,7 @@ from flipflow_opt.panel import kernel
 from flipflow_opt.panel.bed import bed_figures
 from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.result import surface_stresses
-from flipflow_opt.panel.solver import SolverSettings
+from flipflow_opt.panel.solver import SolverSettings, reading_settings
 from flipflow_opt.panel.spec import G0, PanelSpec
 
 #: the start-up's default rate [Hz/s]: the paper's 0–25 Hz in 6 s
@@ -59,6 +59,7 @@ def simulate_coupled_runup(body: ScreenBody, exciter: Exciter, panel: PanelSpec,
     t_wall = time.perf_counter()
     check_positive("ramp_rate_hz_s", ramp_rate_hz_s)
     check_positive("rel_band", rel_band)
+    settings = reading_settings(panel, settings)
     panel = resolved_panel(body, exciter, panel, settings, operating_hz, load)
     m = CoupledDeck(body, exciter, panel, deck, settings, operating_hz, coupling_factor, load=load)
     if profile is None:

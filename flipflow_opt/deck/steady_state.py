@@ -38,7 +38,7 @@ from flipflow_opt.panel.bed import bed_figures
 from flipflow_opt.panel.driver import run_to_steady_state, strip_summary, window_info
 from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.result import build_result
-from flipflow_opt.panel.solver import SolverSettings, period_slice
+from flipflow_opt.panel.solver import SolverSettings, period_slice, reading_settings
 from flipflow_opt.panel.spec import PanelSpec
 
 STARTS = ("one-way", "rest")
@@ -123,6 +123,7 @@ def simulate_coupled(body: ScreenBody, exciter: Exciter, panel: PanelSpec, deck:
     if start not in STARTS:
         raise ParameterError("start", start, f"one of {list(STARTS)}")
     check_int_range("run_in_cycles", run_in_cycles, 0, 1000)
+    settings = reading_settings(panel, settings)
     panel = resolved_panel(body, exciter, panel, settings, operating_hz, load)
     m = CoupledDeck(body, exciter, panel, deck, settings, operating_hz, coupling_factor, hold_y, load)
     period, f = m.period, operating_hz

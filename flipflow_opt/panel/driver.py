@@ -221,8 +221,11 @@ def orbit_means(stepper: Stepper, record, k: int, settings) -> dict:
         acc = [(p[strip][1], p[strip][2], p[strip][0].pop(orbits.NODE_PEAKS)) for p in parts]
         filt = [orbits.filtered_peak_g(acc[j - 1], acc[j], acc[(j + 1) % k], settings, stepper.period)
                 for j in range(k)]
+        extra = [orbits.filtered_extras(acc[j - 1], acc[j], acc[(j + 1) % k], settings, stepper.period,
+                                        stepper.panel) for j in range(k)]
         out[strip] = {**{key: float(np.mean([p[key] for p in peaks])) for key in figure_keys(peaks[0])},
-                      "max_acceleration_g": float(np.mean(filt))}
+                      "max_acceleration_g": float(np.mean(filt)),
+                      **{key: float(np.mean([e[key] for e in extra])) for key in orbits.FILTERED_EXTRAS}}
     return out
 
 
@@ -328,6 +331,7 @@ class WindowSeries:
     def __init__(self, stepper: Stepper, settings):
         self.stepper, self.settings = stepper, settings
         self.per, self.accs, self.filtered, self.extras, self.reversals = {}, {}, {}, [], {}
+        self.extra = {}  # per strip, the filtered extras of each period that has its neighbours
         self.recorded = 0
 
     def add(self, rec) -> None:
@@ -344,6 +348,8 @@ class WindowSeries:
             if len(acc) == 3:
                 self.filtered.setdefault(strip, []).append(
                     orbits.filtered_peak_g(*acc, self.settings, self.stepper.period))
+                self.extra.setdefault(strip, []).append(
+                    orbits.filtered_extras(*acc, self.settings, self.stepper.period, self.stepper.panel))
                 acc.pop(0)
         self.extras.append(self.stepper.period_extras(rec))
 
@@ -363,24 +369,34 @@ class WindowSeries:
                 vals.append([p[key] for p in self.per[strip][1:1 + n]])
             rows.append((strip, "max_acceleration_g"))
             vals.append(self.filtered[strip][:n])
+        for strip in self.per:  # after every core series: the extras (orbits.FILTERED_EXTRAS)
+            for key in orbits.FILTERED_EXTRAS:
+                rows.append((strip, key))
+                vals.append([e[key] for e in self.extra[strip][:n]])
         return rows, np.asarray(vals, float)
 
     def statistics(self) -> dict:
         """The run-in cut (the largest MSER-5 cut over the series), the window's statistics after it and
-        whether it is stationary (every series' halves agree; :mod:`flipflow_opt.panel.statistics`)."""
+        whether it is stationary (every series' halves agree; :mod:`flipflow_opt.panel.statistics`). The cut and
+        the test take the core series; the extras (:data:`flipflow_opt.panel.orbits.FILTERED_EXTRAS`) get their
+        statistics after the same cut."""
         rows, vals = self.matrix()
-        cut = max(statistics.mser_truncation(v) for v in vals)
+        core = np.array([key not in orbits.FILTERED_EXTRAS for _, key in rows])
+        cut = max(statistics.mser_truncation(v) for v in vals[core])
         post = vals[:, cut:]
         seed = self.settings.bootstrap_seed
-        q = statistics.quantile_intervals(post, self.settings.window_percentile, seed=seed)
+        q = statistics.quantile_intervals(post[core], self.settings.window_percentile, seed=seed)
+        qx = statistics.quantile_intervals(post[~core], self.settings.window_percentile, seed=seed)
         stationary = post.shape[1] >= MIN_WINDOW // 2 and bool(
-            np.all(statistics.halves_agree(post, self.settings.window_percentile, seed=seed,
+            np.all(statistics.halves_agree(post[core], self.settings.window_percentile, seed=seed,
                                            rel_floor=0.25 * self.settings.ci_half_width)))
-        per_row = {r: {f: float(q[f][i]) for f in ("value", "mean", "window_max", "ci_low", "ci_high",
-                                                   "half_width")} for i, r in enumerate(rows)}
-        ruled = [i for i, (_, key) in enumerate(rows) if key in self.settings.ci_figures]
+        fields = ("value", "mean", "window_max", "ci_low", "ci_high", "half_width")
+        per_row = {r: {f: float(q[f][i]) for f in fields} for i, r in enumerate(r for r, c in zip(rows, core) if c)}
+        per_row.update({r: {f: float(qx[f][i]) for f in fields}
+                        for i, r in enumerate(r for r, c in zip(rows, core) if not c)})
+        ruled = [v["half_width"] for (_, key), v in per_row.items() if key in self.settings.ci_figures]
         return {"stationary": stationary, "cut": cut, "recorded": self.length, "block": int(q["block"].max()),
-                "half_width": float(np.max(q["half_width"][ruled])), "rows": per_row}
+                "half_width": float(np.max(ruled)), "rows": per_row}
 
     def figures(self, stats) -> dict:
         """The window's entries of :func:`window`: ``stationary``, ``half_width`` (the largest relative

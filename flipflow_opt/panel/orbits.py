@@ -14,6 +14,7 @@ difference on an orbit). The twin of a window is lifted by :func:`twin_perturbat
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 
@@ -21,7 +22,7 @@ import numpy as np
 from scipy.signal import butter
 
 from flipflow_opt.panel.lowpass import filtered_magnitude_peaks
-from flipflow_opt.panel.result import end_kinematics
+from flipflow_opt.panel.result import GROSS, THROW, end_kinematics, throw_scale
 from flipflow_opt.panel.spec import G0
 from flipflow_opt.panel.stress_peaks import kinematic_peaks, stress_peaks
 
@@ -31,8 +32,12 @@ PEAK_KEYS = ("max_deflection_m", "max_displacement_m", "max_velocity_m_s", "max_
 NODE_PEAKS = "node_acceleration_m_s2"
 #: the key of a period's signed axial surface stress history ``(time, 4n)`` [Pa] in :func:`period_peaks`' dict
 AXIAL = "axial_stress_pa"
-#: every per-period figure with statistics: :data:`PEAK_KEYS` and the filtered acceleration
-STAT_KEYS = PEAK_KEYS + ("max_acceleration_g",)
+#: the per-period figures read beside the headline (:func:`filtered_extras`, the keys of
+#: :mod:`flipflow_opt.panel.result`): the gross motion's peak acceleration and the throw number; a window's
+#: statistics cover them, its run-in and stationarity test do not
+FILTERED_EXTRAS = (GROSS, THROW)
+#: every per-period figure with statistics: :data:`PEAK_KEYS`, the filtered acceleration and the extras
+STAT_KEYS = PEAK_KEYS + ("max_acceleration_g",) + FILTERED_EXTRAS
 
 
 def twin_perturbation(n_nodes: int, amplitude_m: float) -> np.ndarray:
@@ -109,6 +114,23 @@ def filtered_peak_g(prev, cur, nxt, settings, period: float) -> float:
     return best / G0
 
 
+def filtered_extras(prev, cur, nxt, settings, period: float, spec) -> dict:
+    """The :data:`FILTERED_EXTRAS` of the middle one of three consecutive periods (as :func:`filtered_peak_g`):
+    the peak magnitude through the low-pass at the panel's ``gross_motion_hz`` [g], and the throw number from the
+    mid-span node's (the strip's middle node) peak ``|a_y|`` through the headline's low-pass
+    (:func:`flipflow_opt.panel.result.throw_scale`)."""
+    gross = filtered_peak_g(prev, cur, nxt, dataclasses.replace(settings, filter_hz=spec.gross_motion_hz), period)
+    n_u = cur[0].shape[0]
+    fs = n_u / period
+    mid = cur[1].shape[1] // 2
+    if settings.filter_hz >= 0.5 * fs:
+        return {GROSS: gross, THROW: float(np.abs(cur[1][:, mid]).max() * throw_scale(spec))}
+    m = filter_margin(settings, fs, n_u)
+    sos = lowpass_sos(settings.filter_order, settings.filter_hz, fs)
+    ys = [(np.zeros((p[1].shape[0], 1)), p[1][:, mid:mid + 1]) for p in (prev, cur, nxt)]
+    return {GROSS: gross, THROW: float(filtered_magnitude_peaks(sos, *ys, [0], m)[0]) * throw_scale(spec)}
+
+
 @functools.lru_cache(maxsize=32)
 def lowpass_sos(order: int, cutoff_hz: float, fs: float) -> np.ndarray:
     """The Butterworth low-pass of :func:`filtered_peak_g` as second-order sections."""
@@ -135,5 +157,6 @@ def filter_margin(settings, fs: float, n_u: int) -> int:
     return int(min(n_u, math.ceil(10.0 / settings.filter_hz * fs)))
 
 
-__all__ = ["AXIAL", "NODE_PEAKS", "PEAK_KEYS", "STAT_KEYS", "filter_margin", "filtered_peak_g", "lowpass_gain",
+__all__ = ["AXIAL", "FILTERED_EXTRAS", "GROSS", "THROW", "NODE_PEAKS", "PEAK_KEYS", "STAT_KEYS", "filter_margin",
+           "filtered_extras", "filtered_peak_g", "lowpass_gain",
            "lowpass_sos", "period_peaks", "twin_perturbation"]

@@ -68,6 +68,16 @@ class PanelResult:
         return self.status == "ok"
 
 
+#: the summary's figures read beside the headline acceleration: the gross motion's peak acceleration magnitude
+#: (the low-pass at the panel's ``gross_motion_hz``) [g], and the panel's throw number, the classical screen's
+#: figure at the mid-span node: its peak normal acceleration at the headline's bandwidth over ``g·cos(incline)``
+GROSS, THROW = "max_acceleration_gross_g", "throw_number"
+
+
+def throw_scale(spec: PanelSpec) -> float:
+    """``1/(g·cos incline)`` of the throw number [s²/m]."""
+    return 1.0 / (G0 * math.cos(math.radians(spec.incline_deg)))
+
 def failed_result(spec: PanelSpec, cause: str, *, steps: int, cycles: int, wall_time_s: float) -> PanelResult:
     """A failed run: the cause, no numbers."""
     summary = {k: None for k in SUMMARY_KEYS}
@@ -221,8 +231,10 @@ def build_result(spec, motion, settings, xs, ys, rec, nrec, peak_a, peak_v, t_st
     axu = np.column_stack([np.interp(tu, rt, rax[:, i]) for i in range(n + 1)])
     ayu = np.column_stack([np.interp(tu, rt, ray[:, i]) for i in range(n + 1)])
     fs = n_u / duration
-    acc_f = np.hypot(_periodic_lowpass(axu, fs, settings.filter_hz, settings.filter_order),
-                     _periodic_lowpass(ayu, fs, settings.filter_hz, settings.filter_order))
+    fay = _periodic_lowpass(ayu, fs, settings.filter_hz, settings.filter_order)
+    acc_f = np.hypot(_periodic_lowpass(axu, fs, settings.filter_hz, settings.filter_order), fay)
+    gross = np.hypot(_periodic_lowpass(axu, fs, spec.gross_motion_hz, settings.filter_order),
+                     _periodic_lowpass(ayu, fs, spec.gross_motion_hz, settings.filter_order))
     sp = stress_peaks(spec, rx, ry, axial=True)
     fatigue = fatigue_figures(spec, [reversals(c) for c in sp["s1"].T], duration,
                               closed=orbit is not None and orbit.startswith("period-"))
@@ -247,6 +259,8 @@ def build_result(spec, motion, settings, xs, ys, rec, nrec, peak_a, peak_v, t_st
         "max_velocity_m_s": float(nodes["max_velocity_m_s"].max()),
         "max_acceleration_g": float(nodes["max_acceleration_g"].max()),
         "max_acceleration_raw_g": float(nodes["max_acceleration_raw_g"].max()),
+        GROSS: float(gross.max() / G0),
+        THROW: float(np.abs(fay[:, n // 2]).max() * throw_scale(spec)),
         "max_stress_pa": float(vm_el.max()),
         "mid_stress_pa": mid_vm,
         "edge_stress_pa": edge_vm,

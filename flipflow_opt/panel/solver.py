@@ -324,6 +324,7 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     if load is not None and not isinstance(load, Load):
         raise ParameterError("load", load, "a Load or None")
     t_wall = time.perf_counter()
+    settings = reading_settings(spec, settings)
     bed_kg_m2 = 0.0
     if load is not None:
         spec = dataclasses.replace(spec, pressure_pa=load.follower_pressure_pa)
@@ -360,6 +361,14 @@ def simulate_panel(spec: PanelSpec, end_motion, settings: SolverSettings = Solve
     if window is not None:
         info["window"] = window_info(window, STRIP)
     return dataclasses.replace(result, summary=summary, info=info)
+
+
+def reading_settings(spec: PanelSpec, settings: SolverSettings) -> SolverSettings:
+    """``settings`` with the panel's accelerometer bandwidth (``spec.accelerometer_hz``, when set) as the
+    headline acceleration's low-pass ``filter_hz``."""
+    if spec.accelerometer_hz is None or spec.accelerometer_hz == settings.filter_hz:
+        return settings
+    return dataclasses.replace(settings, filter_hz=spec.accelerometer_hz)
 
 
 def period_slice(t, t0: float, period: float, j: int) -> tuple[int, int]:

@@ -137,6 +137,14 @@ class PanelSpec:
         the floor :meth:`Clamp.flat_jaw` of such a jaw is rigid for the panel (``docs/panel.md``).
     fatigue : Fatigue
         The elastomer's stress-life curve (:mod:`flipflow_opt.panel.fatigue`; the default is an assumption).
+    accelerometer_hz : float or None
+        Bandwidth the panel's acceleration is read at [Hz]: the cut-off of the zero-phase low-pass of the
+        reported ``max_acceleration_g`` (None, the default: the solver's ``filter_hz``, 400 Hz — the paper's
+        measuring chain sampled at 1 kHz, sect. III; its accelerometers reach 4 kHz). Landing beds put impulses
+        into a node's acceleration, so its peak depends on this bandwidth (``docs/panel.md``).
+    gross_motion_hz : float
+        Cut-off of the panel's gross motion [Hz]: the same low-pass at this frequency gives
+        ``max_acceleration_gross_g`` beside the headline (100, a few harmonics of the 13 Hz drive).
     """
 
     span_m: float = 0.30
@@ -154,6 +162,8 @@ class PanelSpec:
     left_clamp: Clamp = field(default_factory=Clamp)
     right_clamp: Clamp = field(default_factory=Clamp)
     fatigue: Fatigue = field(default_factory=Fatigue)
+    accelerometer_hz: float | None = None
+    gross_motion_hz: float = 100.0
 
     def __post_init__(self):
         check_positive("span_m", self.span_m)
@@ -178,6 +188,9 @@ class PanelSpec:
                 raise ParameterError(name, getattr(self, name), "a Clamp")
         if not isinstance(self.fatigue, Fatigue):
             raise ParameterError("fatigue", self.fatigue, "a Fatigue")
+        if self.accelerometer_hz is not None:
+            check_positive("accelerometer_hz", self.accelerometer_hz)
+        check_positive("gross_motion_hz", self.gross_motion_hz)
 
     @property
     def reference_length_m(self) -> float:

@@ -26,11 +26,14 @@ from flipflow_opt.pipeline.design import Design
 
 #: the headline panel figures: the worse orientation's, each with its statistics (``panel_tension_free_fraction``:
 #: the share of a period in which the mid-span membrane tension is below
-#: :data:`flipflow_opt.panel.stress_peaks.TENSION_FREE_N_M`, the panel hanging free)
+#: :data:`flipflow_opt.panel.stress_peaks.TENSION_FREE_N_M`, the panel hanging free;
+#: ``panel_max_acceleration_g`` read at the panel's accelerometer bandwidth, ``panel_max_acceleration_gross_g``
+#: at its gross motion's, ``panel_throw_number`` the mid-span's peak normal acceleration over ``g·cos(incline)``:
+#: :mod:`flipflow_opt.panel.result`)
 HEADLINE_METRICS = (
     "panel_max_displacement_m", "panel_max_deflection_m", "panel_max_velocity_m_s", "panel_max_acceleration_g",
     "panel_max_acceleration_raw_g", "panel_max_stress_pa", "panel_mid_stress_pa", "panel_edge_stress_pa",
-    "panel_stress_range_pa", "panel_tension_free_fraction",
+    "panel_stress_range_pa", "panel_tension_free_fraction", "panel_max_acceleration_gross_g", "panel_throw_number",
 )
 PANEL_METRICS = HEADLINE_METRICS + ("panel_converged", "panel_period_multiple", "panel_orbit", "panel_n_elements")
 BODY_METRICS = (
@@ -79,6 +82,7 @@ _PANEL_KEYS = {
     "panel_max_acceleration_raw_g": "max_acceleration_raw_g", "panel_max_stress_pa": "max_stress_pa",
     "panel_mid_stress_pa": "mid_stress_pa", "panel_edge_stress_pa": "edge_stress_pa",
     "panel_stress_range_pa": "stress_range_pa", "panel_tension_free_fraction": "tension_free_fraction",
+    "panel_max_acceleration_gross_g": "max_acceleration_gross_g", "panel_throw_number": "throw_number",
 }
 
 

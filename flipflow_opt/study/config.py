@@ -178,6 +178,8 @@ class PanelConfig(ConfigModel):
     left_clamp: ClampConfig | None = None
     right_clamp: ClampConfig | None = None
     fatigue: FatigueConfig | None = None
+    accelerometer_hz: float | None = None
+    gross_motion_hz: float | None = None
 
     def overrides(self) -> dict:
         """The fields that are set (clamp and fatigue tables as ``Clamp`` and ``Fatigue`` objects)."""

@@ -39,6 +39,7 @@ PROBLEM_HASH_VERSION = 3
 PROBLEM_PARTS = ("machine", "design", "objectives", "constraints")
 #: config keys added after hash version 1, left out of its hash while unset (so that it stays frozen)
 AFTER_V1 = (("machine", "panel", "left_clamp"), ("machine", "panel", "right_clamp"), ("machine", "panel", "fatigue"),
+            ("machine", "panel", "accelerometer_hz"), ("machine", "panel", "gross_motion_hz"),
             *(("machine", "solver", k) for k in ("max_period", "window_periods", "window_percentile",
                                                  "twin_periods", "twin_perturbation_m", "twin_growth",
                                                  "formulation", "imex_lag_tol", "start_perturbation_m",
