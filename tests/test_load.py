@@ -4,6 +4,7 @@ hashes it keeps and the bed's metrics in a record."""
 import copy
 import dataclasses
 import math
+from pathlib import Path
 
 import pytest
 from _configs import TWO, two_variable_as_pinned
@@ -125,7 +126,6 @@ def test_the_frames_throw_numbers_are_their_normal_acceleration_over_the_normal_
 def test_an_optimisation_study_ranks_bed_designs_on_a_bed_constraint(tmp_path):
     """The bed in a study: ``[machine.load]`` from the config, a ``[[constraints]]`` on a bed figure's interval, the
     trials' table and the report (``tests/data/bed_study.toml``: one-way, 20 elements, 40 periods, 3 trials)."""
-    from pathlib import Path
 
     import pandas as pd
 
@@ -140,3 +140,21 @@ def test_an_optimisation_study_ranks_bed_designs_on_a_bed_constraint(tmp_path):
     for _, r in done.iterrows():
         assert bool(r["feasible"]) == (r["bed_throw_height_m_ci_high"] <= 0.05), r.to_dict()
     assert "bed_throw_height_m_ci_high" in (tmp_path / "report.md").read_text()
+
+
+@pytest.mark.parametrize("path", sorted((Path(__file__).resolve().parents[1] / "studies").glob("*.toml")),
+                         ids=lambda p: p.stem)
+def test_every_study_kind_takes_a_bed(path):
+    """Each shipped study, whatever its kind, validates with ``[machine.load] model = "bed"`` and builds the
+    bed into its design, one-way and two-way (``tests/data/bed_study.toml`` runs one; the deck carries it:
+    ``tests/test_deck_bed.py``)."""
+    import tomllib
+
+    data = tomllib.loads(path.read_text())
+    for coupling in ("one-way", "two-way"):
+        data.setdefault("machine", {})["load"] = {"model": "bed", "restitution": 0.0}
+        data["machine"]["coupling"] = coupling
+        cfg = parse_config(data, path.name)
+        design = cfg.machine.build_design()
+        assert design.load.model == "bed" and design.coupling == coupling
+        assert design.panel.pressure_pa == 0.0
