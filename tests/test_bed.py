@@ -259,3 +259,36 @@ def test_a_take_off_step_is_the_step_of_a_bed_already_in_flight(formulation):
     scale = np.max(np.abs(contact.vy))
     for a, b in ((contact.vy, flying.vy), (contact.vx, flying.vx), (contact.bed[0][kernel.BED_VY], fb[kernel.BED_VY])):
         assert np.max(np.abs(a[off] - b[off])) <= 1e-12 * scale
+
+
+def test_the_contact_impulses_on_node_and_bed_are_equal_and_opposite_at_every_step():
+    """Explicit steps (a node's velocity change is its own force's and its contact's): over every step of a
+    released strip whose beds leave and land, each node's contact impulse ``m·Δv − dt·f`` is minus its bed's,
+    ``m_b·(Δv_b − g·dt)``, to rounding (ends fixed, no damping)."""
+    spec = PanelSpec(n_elements=30, slack_m=0.004, thickness_m=0.004, pressure_pa=0.0, loss_factor=0.0,
+                     carrier_damping_ratio=0.0)
+    settings = SolverSettings(formulation="explicit", start_perturbation_m=0.03, ramp_cycles=0.0)
+    stepper, _ = _stepper(spec, HarmonicEndMotion(FREQ), settings, 1 / FREQ, 10.0, 0.0)
+    prm, mb = stepper.common[0], stepper.bed[1][kernel.BED_MASS]
+    m = spec.mass_per_area * spec.reference_length_m / spec.n_elements
+    bed = stepper.bed[0]
+    n1 = spec.n_elements + 1
+    fx, fy, work = np.zeros(n1), np.zeros(n1), kernel.work_buffers(n1)
+    worst, scale, changes = 0.0, 0.0, 0
+    for _ in range(3000):
+        x, y, vx, vy = stepper.x.copy(), stepper.y.copy(), stepper.vx.copy(), stepper.vy.copy()
+        vbx, vby, was = bed[kernel.BED_VX].copy(), bed[kernel.BED_VY].copy(), bed[kernel.BED_CONTACT].copy()
+        kernel.forces(x, y, vx, vy, fx, fy, prm, True, work)
+        t0, dt_prev = stepper.t, stepper.state[kernel.DT_PREV]
+        stepper._run(t0 + stepper.dt)
+        dth = 0.5 * (dt_prev + (stepper.t - t0))
+        inner = slice(1, -1)
+        for node_dv, bed_dv, f, g in ((stepper.vx - vx, bed[kernel.BED_VX] - vbx, fx, prm[kernel.GX]),
+                                      (stepper.vy - vy, bed[kernel.BED_VY] - vby, fy, prm[kernel.GY])):
+            on_node = m * node_dv[inner] - dth * f[inner]
+            on_bed = mb * (bed_dv[inner] - g * dth)
+            worst = max(worst, float(np.max(np.abs(on_node + on_bed))))
+            scale = max(scale, float(np.max(np.abs(on_bed))))
+        changes += int(np.sum(was[inner] != bed[kernel.BED_CONTACT, inner]))
+    assert changes > 50  # beds leave and land during the run
+    assert worst <= 1e-12 * scale
