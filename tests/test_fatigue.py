@@ -62,6 +62,25 @@ def test_the_streamed_reversals_of_a_window_are_the_direct_ones():
         assert set(later[c][:-1]) <= set(reversals(x[:, c])) and len(later[c]) < len(reversals(x[:, c]))
 
 
+def test_a_chattering_stress_keeps_the_stream_bounded_and_the_damage():
+    """A stress that reverses at every sample (a large swing with noise on it, as a chattering bed gives) keeps a
+    column within its bound: the stream drops closed cycles below a gate (here a few % of the column's range,
+    doubled from 10⁻³ until the column is half empty), and the damage of what is left is the uncompressed one's
+    within 1e-9 (with m = 8 a cycle of 3 % of the range carries 10⁻¹² of the largest's damage)."""
+    rng = np.random.default_rng(1)
+    t = np.arange(20000)
+    x = (3e5 * np.sin(2 * np.pi * t / 997.0) + 5e3 * rng.normal(size=t.size))[:, None]
+    stream = ReversalStream(1, capacity=8, max_capacity=2048)
+    for j in range(20):
+        stream.add(x[1000 * j:1000 * (j + 1)], j)
+    assert stream.buf.shape[1] <= 2048 and 0.0 < stream.gate_fraction <= 0.05
+    full = reversals(x[:, 0])
+    assert full.size > 5 * 2048  # the bound was needed
+    f = Fatigue()
+    exact = f.damage(*cycles(full, False))
+    assert f.damage(*cycles(stream.columns()[0], False)) == pytest.approx(exact, rel=1e-9)
+
+
 def test_goodman_raises_a_tensile_means_amplitude_and_leaves_a_compressive_one():
     f = Fatigue(mean_stress="goodman", ultimate_strength_pa=1e6)
     np.testing.assert_allclose(f.equivalent_amplitude([1e5, 1e5, 1e5], [5e5, -5e5, 1e6]), [2e5, 1e5, math.inf])

@@ -174,17 +174,54 @@ def stream_reversals(s1, state, direction, buf, count, tag, tags):
     return True
 
 
+@njit
+def drop_small_cycles(buf, tags, count, gates):
+    """In place, per column ``c`` of the reversal buffer: remove the closed cycles of rainflow's four-point rule
+    whose range is below ``gates[c]``. A closed cycle is counted whatever follows it, so every other cycle's count
+    is unchanged; what is lost is the damage of the removed ones."""
+    for c in range(buf.shape[0]):
+        g = gates[c]
+        m = 0
+        for j in range(count[c]):
+            buf[c, m] = buf[c, j]
+            tags[c, m] = tags[c, j]
+            m += 1
+            while m >= 4:
+                inner = abs(buf[c, m - 2] - buf[c, m - 3])
+                if inner < g and inner <= abs(buf[c, m - 3] - buf[c, m - 4]) and \
+                        inner <= abs(buf[c, m - 1] - buf[c, m - 2]):
+                    buf[c, m - 3] = buf[c, m - 1]
+                    tags[c, m - 3] = tags[c, m - 1]
+                    m -= 2
+                else:
+                    break
+        count[c] = m
+
+
 class ReversalStream:
     """The reversals of every element column of a strip over the recorded periods of a window, each tagged
     with its period (:func:`stream_reversals`); :meth:`columns` gives them from a period on, closed with each
-    column's running extreme."""
+    column's running extreme.
 
-    def __init__(self, n_columns: int, capacity: int = 64):
+    The memory is bounded: a column never holds more than ``max_capacity`` reversals. When one would, the
+    closed cycles smaller than a gate are dropped (:func:`drop_small_cycles`; the gate starts at 10⁻³ of each
+    column's range and doubles until the fullest column is half empty), and ``gate_fraction`` records the
+    largest gate used (0: nothing dropped). With the stress-life exponent ``m`` a dropped cycle carries at
+    most ``gate_fraction^m`` of the damage of the column's largest (10⁻²⁴ at 10⁻³ and m = 8). Only a stress
+    that reverses at nearly every sample, such as a chattering bed's, fills a column; a column that has no
+    closed cycles to drop (a steadily growing swing) may grow past the bound."""
+
+    #: the default bound on a column's reversals (16 bytes each with its tag)
+    MAX_CAPACITY = 16384
+
+    def __init__(self, n_columns: int, capacity: int = 64, max_capacity: int = MAX_CAPACITY):
         self.state = np.zeros(n_columns)
         self.direction = np.zeros(n_columns, dtype=np.int64)
         self.count = np.zeros(n_columns, dtype=np.int64)
         self.buf = np.zeros((n_columns, capacity))
         self.tags = np.zeros((n_columns, capacity), dtype=np.int64)
+        self.max_capacity = max(int(max_capacity), 8)
+        self.gate_fraction = 0.0
 
     def add(self, s1, period: int) -> None:
         """Stream one period's ``s1`` (time, columns)."""
@@ -194,9 +231,28 @@ class ReversalStream:
             if stream_reversals(s1, self.state, self.direction, self.buf, self.count, period, self.tags):
                 return
             self.state, self.direction, self.count = saved
-            grow = self.buf.shape[1]
+            grow = min(self.buf.shape[1], self.max_capacity - self.buf.shape[1])
+            if grow <= 0:
+                self._compress()
+                if self.count.max() <= self.buf.shape[1] // 2:
+                    continue
+                grow = self.buf.shape[1]  # nothing to drop (no closed cycles): the bound gives way
             self.buf = np.concatenate([self.buf, np.zeros_like(self.buf[:, :grow])], axis=1)
             self.tags = np.concatenate([self.tags, np.zeros_like(self.tags[:, :grow])], axis=1)
+
+    def _compress(self) -> None:
+        """Drop small closed cycles until the fullest column is at most half full (class docstring)."""
+        cap = self.buf.shape[1]
+        k = self.count
+        span = np.array([np.ptp(np.r_[self.buf[c, :k[c]], self.state[c]]) if k[c] else 0.0
+                         for c in range(self.buf.shape[0])])
+        frac = max(1e-3, self.gate_fraction)
+        while True:
+            drop_small_cycles(self.buf, self.tags, self.count, frac * span)
+            self.gate_fraction = max(self.gate_fraction, frac)
+            if self.count.max() <= cap // 2 or frac >= 1.0:
+                return
+            frac *= 2.0
 
     def columns(self, first_period: int = 0) -> list:
         """Per column, its reversals from ``first_period`` on, with the running extreme appended."""
@@ -213,5 +269,5 @@ def element_of_column(column: int) -> int:
     return column // 4
 
 
-__all__ = ["ASSUMED", "MEAN_STRESS", "Fatigue", "ReversalStream", "cycles", "element_of_column", "life_hours",
-           "reversals", "stream_reversals"]
+__all__ = ["ASSUMED", "MEAN_STRESS", "Fatigue", "ReversalStream", "cycles", "drop_small_cycles", "element_of_column",
+           "life_hours", "reversals", "stream_reversals"]
