@@ -158,3 +158,25 @@ def test_every_study_kind_takes_a_bed(path):
         design = cfg.machine.build_design()
         assert design.load.model == "bed" and design.coupling == coupling
         assert design.panel.pressure_pa == 0.0
+
+
+def test_a_feed_rate_gives_the_beds_mass_and_its_pressure():
+    """``Load.from_capacity``: 18 t/h for 10 s on the 1.2 × 0.84 m screen is 50 kg, 49.6 kg/m², and its eq 27
+    pressure (with α = 0) is that times g; the config's feed keys build it, and a partial feed is refused."""
+    load = Load.from_capacity(18.0, 1.2 * 0.84, 10.0)
+    assert load.model == "bed" and load.mass_kg_m2 == pytest.approx(50.0 / (1.2 * 0.84), rel=1e-12)
+    assert load.pressure_pa == pytest.approx(load.mass_kg_m2 * 9.80665, rel=1e-12)
+    assert Load.from_capacity(18.0, 1.0, 10.0, collision_acceleration_m_s2=9.80665).pressure_pa == \
+        pytest.approx(2 * 50.0 * 9.80665, rel=1e-12)
+    feed = {"capacity_t_h": 18.0, "screen_area_m2": 1.008, "residence_s": 10.0}
+    d = parse_config(_config(load=feed), "t").machine.build_design()
+    assert d.load == load
+    with pytest.raises(ConfigError) as info:
+        parse_config(_config(load={"capacity_t_h": 18.0}), "t")
+    assert "screen_area_m2" in str(info.value) and "residence_s" in str(info.value)
+    with pytest.raises(ConfigError) as info:
+        parse_config(_config(load={**feed, "mass_kg_m2": 3.0}), "t")
+    assert "mass_kg_m2" in str(info.value)
+    with pytest.raises(ConfigError) as info:
+        parse_config(_config(load={**feed, "residence_s": -1.0}), "t").machine.build_design()
+    assert "machine.load.residence_s" in str(info.value)

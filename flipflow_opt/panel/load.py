@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from scipy.optimize import brentq
 
 from flipflow_opt._validation import ParameterError, check_nonnegative, check_positive, check_range
-from flipflow_opt.panel.spec import G0
+from flipflow_opt.panel.spec import G0, pressure_from_capacity
 
 LOAD_MODELS = ("pressure", "bed", "none")
 #: the bulk density of a moist fine-coal bed [kg/m³]: 43.4 kg/m² (eq 27 at 18 t/h with α = 0) is then 5.1 cm
@@ -67,6 +67,17 @@ class Load:
         check_positive("bulk_density_kg_m3", self.bulk_density_kg_m3)
         if self.model == "bed" and not self.areal_mass_kg_m2 > 0.0:
             raise ParameterError("mass_kg_m2", self.areal_mass_kg_m2, "> 0 for a bed (mass_kg_m2, or pressure_pa/g)")
+
+    @classmethod
+    def from_capacity(cls, capacity_t_h: float, screen_area_m2: float, residence_s: float, *,
+                      model: str = "bed", collision_acceleration_m_s2: float = 0.0, **kw) -> Load:
+        """The load of a feed rate: the material on the screen, ``capacity_t_h`` [t/h] × ``residence_s`` [s] on
+        ``screen_area_m2`` [m²], as the bed's areal mass, and its eq 27 pressure with the collision acceleration
+        ``collision_acceleration_m_s2`` [m/s²] (:func:`flipflow_opt.panel.spec.pressure_from_capacity`; the
+        paper's 425.78 Pa at 18 t/h states neither its residence time nor its area). ``kw``: the other fields."""
+        pressure = pressure_from_capacity(capacity_t_h, screen_area_m2, residence_s, collision_acceleration_m_s2)
+        mass = capacity_t_h * 1000.0 / 3600.0 * residence_s / screen_area_m2
+        return cls(model=model, pressure_pa=pressure, mass_kg_m2=mass, **kw)
 
     @property
     def areal_mass_kg_m2(self) -> float:

@@ -243,6 +243,11 @@ class DeckConfig(ConfigModel):
         return {k: v for k, v in self if v is not None}
 
 
+#: the keys of ``[machine.load]``'s feed rate (:meth:`~flipflow_opt.panel.load.Load.from_capacity`): all three or
+#: none
+LOAD_FEED_KEYS = ("capacity_t_h", "screen_area_m2", "residence_s")
+
+
 class LoadConfig(ConfigModel):
     """``[machine.load]``: the material on the panel, overrides of :class:`~flipflow_opt.panel.load.Load`
     (``model`` "pressure" — the paper's eq 27, the default —, "bed" or "none")."""
@@ -252,10 +257,35 @@ class LoadConfig(ConfigModel):
     mass_kg_m2: float | None = None
     restitution: float | None = None
     bulk_density_kg_m3: float | None = None
+    capacity_t_h: float | None = None
+    screen_area_m2: float | None = None
+    residence_s: float | None = None
+
+    @model_validator(mode="after")
+    def _feed(self):
+        given = [k for k in LOAD_FEED_KEYS if getattr(self, k) is not None]
+        if given and len(given) < 3:
+            missing = [k for k in LOAD_FEED_KEYS if k not in given]
+            raise ValueError(f"{', '.join(missing)}: required with {', '.join(given)} (a feed rate needs all of "
+                             f"{', '.join(LOAD_FEED_KEYS)})")
+        if given and (self.pressure_pa is not None or self.mass_kg_m2 is not None):
+            raise ValueError("pressure_pa and mass_kg_m2 come from the feed rate (capacity_t_h, screen_area_m2, "
+                             "residence_s): give one or the other")
+        return self
 
     def overrides(self) -> dict:
-        """The fields that are set."""
-        return {k: v for k, v in self if v is not None}
+        """The fields that are set (a feed rate as its pressure and mass)."""
+        return {k: v for k, v in self if v is not None and k not in LOAD_FEED_KEYS}
+
+    def build(self):
+        """The :class:`~flipflow_opt.panel.load.Load` of the table."""
+        from flipflow_opt.panel.load import Load
+
+        if self.capacity_t_h is None:
+            return Load(**self.overrides())
+        kw = self.overrides()
+        return Load.from_capacity(self.capacity_t_h, self.screen_area_m2, self.residence_s,
+                                  model=kw.pop("model", "bed"), **kw)
 
 
 class StartupConfig(ConfigModel):
@@ -327,9 +357,7 @@ class MachineConfig(ConfigModel):
         if self.coupling is not None:
             kw["coupling"] = self.coupling
         if self.load is not None:
-            from flipflow_opt.panel.load import Load
-
-            kw["load"] = with_key_prefix("machine.load", lambda: Load(**self.load.overrides()))
+            kw["load"] = with_key_prefix("machine.load", self.load.build)
         if self.startup is not None:
             from flipflow_opt.pipeline.design import StartupSettings
 
