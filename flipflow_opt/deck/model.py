@@ -18,6 +18,7 @@ from flipflow_opt.body.stepping import M1, M2, STATE, VX1, VY1, exciter_force, f
 from flipflow_opt.deck import kernel as ck
 from flipflow_opt.deck.spec import Deck
 from flipflow_opt.panel import kernel, mesh
+from flipflow_opt.panel.bed import bed_figures
 from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.motion import HarmonicEndMotion
 from flipflow_opt.panel.parameters import GX, GY, NODE_MASS, kernel_parameters
@@ -155,8 +156,7 @@ class CoupledDeck:
             panel = dataclasses.replace(panel, pressure_pa=load.follower_pressure_pa)
         self.load = load
         self.bed_kg_m2 = load.bed_mass_kg_m2 if load is not None else 0.0
-        material = (panel.pressure_pa / G0) if load is None else (
-            load.pressure_pa / G0 if load.model == "pressure" else self.bed_kg_m2)
+        material = panel.pressure_pa / G0 if load is None else load.material_kg_m2
         check_positive("operating_hz", operating_hz)
         check_range("coupling_factor", coupling_factor, 0.0, 1.0)
         if settings.formulation != "imex":
@@ -219,6 +219,10 @@ class CoupledDeck:
     def has_bed(self) -> bool:
         """Whether the strips carry a bed (:mod:`flipflow_opt.panel.load`)."""
         return self.bed_kg_m2 > 0.0
+
+    def bed_figures(self, acc) -> dict:
+        """A strip's bed figures from its accumulators ``acc`` (:func:`flipflow_opt.panel.bed.bed_figures`)."""
+        return bed_figures(acc, self.bed_prm[kernel.BED_MASS], self.spec.n_elements, self.spec.span_m)
 
     def run(self, st: DeckState, t_end: float, rec=None, speed=None):
         """Advance ``st`` to ``t_end`` (``rec``: the record arrays of :meth:`record_arrays`; ``speed``: the exciter's

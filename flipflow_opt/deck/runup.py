@@ -27,7 +27,6 @@ from flipflow_opt.body.profiles import LinearRamp
 from flipflow_opt.deck.model import CoupledDeck, resolved_panel
 from flipflow_opt.deck.spec import Deck
 from flipflow_opt.panel import kernel
-from flipflow_opt.panel.bed import bed_figures
 from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.result import surface_stresses
 from flipflow_opt.panel.solver import SolverSettings, reading_settings
@@ -102,7 +101,7 @@ def simulate_coupled_runup(body: ScreenBody, exciter: Exciter, panel: PanelSpec,
                                               float(np.sqrt(rec["peak_a"][i].max()) / G0))
     if m.has_bed:
         for s, o in enumerate(m.orients):
-            per[o].update(bed_figures(st.bed_acc[s], m.bed_prm[kernel.BED_MASS], m.spec.n_elements, m.spec.span_m))
+            per[o].update(m.bed_figures(st.bed_acc[s]))
     t_f, frames = np.concatenate(t_f), np.concatenate(frames)
     x1 = frames[:, 0]
     freq = np.where(t_f < ramp, f_op * t_f / ramp, f_op)

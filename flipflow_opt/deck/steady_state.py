@@ -34,7 +34,6 @@ from flipflow_opt.deck.forces import beam_forces, beam_metrics, integral, panel_
 from flipflow_opt.deck.model import FRAME_CHANNELS, CoupledDeck, DeckState, resolved_panel
 from flipflow_opt.deck.spec import Deck
 from flipflow_opt.panel import kernel, orbits
-from flipflow_opt.panel.bed import bed_figures
 from flipflow_opt.panel.driver import run_to_steady_state, strip_summary, window_info
 from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.result import build_result
@@ -254,10 +253,7 @@ class DeckStepper:
     def bed_figures(self, rec: DeckRecord, s: int) -> dict:
         """Strip ``s``'s bed figures over the record (:func:`flipflow_opt.panel.bed.bed_figures`), ``{}`` without a
         bed."""
-        if rec.bed_acc is None:
-            return {}
-        m = self.m
-        return bed_figures(rec.bed_acc[s], m.bed_prm[kernel.BED_MASS], m.spec.n_elements, m.spec.span_m)
+        return {} if rec.bed_acc is None else self.m.bed_figures(rec.bed_acc[s])
 
     def snapshot(self):
         return self.st.snapshot(self.period)

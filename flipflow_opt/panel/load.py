@@ -95,6 +95,13 @@ class Load:
         return self.pressure_pa if self.model == "pressure" else 0.0
 
     @property
+    def material_kg_m2(self) -> float:
+        """The material's mass on the panel [kg/m²]: the eq 27 pressure's ``p/g``, the bed's, 0 for ``"none"``."""
+        if self.model == "pressure":
+            return self.pressure_pa / G0
+        return self.bed_mass_kg_m2
+
+    @property
     def bed_mass_kg_m2(self) -> float:
         """The areal mass carried as a bed [kg/m²]: :attr:`areal_mass_kg_m2` for ``"bed"``, else 0."""
         return self.areal_mass_kg_m2 if self.model == "bed" else 0.0

@@ -114,12 +114,18 @@ def filtered_peak_g(prev, cur, nxt, settings, period: float) -> float:
     return best / G0
 
 
+@functools.lru_cache(maxsize=8)
+def _with_filter(settings, filter_hz: float):
+    """``settings`` with the low-pass at ``filter_hz`` (made once per pair, not per period)."""
+    return dataclasses.replace(settings, filter_hz=filter_hz)
+
+
 def filtered_extras(prev, cur, nxt, settings, period: float, spec) -> dict:
     """The :data:`FILTERED_EXTRAS` of the middle one of three consecutive periods (as :func:`filtered_peak_g`):
     the peak magnitude through the low-pass at the panel's ``gross_motion_hz`` [g], and the throw number from the
     mid-span node's (the strip's middle node) peak ``|a_y|`` through the headline's low-pass
     (:func:`flipflow_opt.panel.result.throw_scale`)."""
-    gross = filtered_peak_g(prev, cur, nxt, dataclasses.replace(settings, filter_hz=spec.gross_motion_hz), period)
+    gross = filtered_peak_g(prev, cur, nxt, _with_filter(settings, spec.gross_motion_hz), period)
     n_u = cur[0].shape[0]
     fs = n_u / period
     mid = cur[1].shape[1] // 2

@@ -10,7 +10,7 @@ from flipflow_opt.body.params import Exciter, ScreenBody
 from flipflow_opt.deck.spec import Deck
 from flipflow_opt.panel.load import Load
 from flipflow_opt.panel.solver import SolverSettings
-from flipflow_opt.panel.spec import G0, PanelSpec
+from flipflow_opt.panel.spec import PanelSpec
 from flipflow_opt.pipeline import calibrated
 
 
@@ -99,10 +99,8 @@ class Design:
 
     @property
     def material_kg_m2(self) -> float:
-        """The material's mass on the panel [kg/m²]: the eq 27 pressure's ``p/g`` or the bed's, 0 without one."""
-        if self.load.model == "pressure":
-            return self.load.pressure_pa / G0
-        return self.load.bed_mass_kg_m2
+        """The material's mass on the panel [kg/m²] (:attr:`Load.material_kg_m2`)."""
+        return self.load.material_kg_m2
 
     @classmethod
     def from_paper(cls, **overrides) -> Design:
